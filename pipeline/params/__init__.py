@@ -1,0 +1,65 @@
+"""Validated parameters: one frozen pydantic model per stage, one `params.yaml` section each.
+
+These models are the only source of defaults. `load_params` turns any problem with the file into a
+`ParamsError` whose message names the file, the dotted key and what was expected.
+"""
+
+from pathlib import Path
+
+import yaml
+from pydantic import Field, ValidationError
+
+from pipeline.params.base import StrictModel
+from pipeline.params.terrain import LEVEL_NAMES, LevelParams, TerrainParams
+
+__all__ = ["LEVEL_NAMES", "LevelParams", "Params", "ParamsError", "TerrainParams", "load_params", "validate_params"]
+
+
+class ParamsError(ValueError):
+    """A parameter file that is missing, unparsable or invalid."""
+
+
+class Params(StrictModel):
+    """All parameters of the pipeline, one section per stage."""
+
+    terrain: TerrainParams = Field(default_factory=TerrainParams)
+    """Stage `terrain`: curriculum terrain generation."""
+
+
+def _dotted(location: tuple) -> str:
+    return ".".join(str(part) for part in location) or "<top level>"
+
+
+def _describe(error: dict) -> str:
+    key = _dotted(error["loc"])
+    if error["type"] == "extra_forbidden":
+        return f"{key}: unknown key (check the spelling; `quadrl params` lists every valid key)"
+    message = error["msg"].removeprefix("Value error, ")
+    if error["type"] == "missing" or isinstance(error["input"], dict):
+        return f"{key}: {message}"
+    return f"{key}: {message} (got {error['input']!r})"
+
+
+def validate_params(raw: object, source: str = "<params>") -> Params:
+    """Validate an already-parsed mapping; raise `ParamsError` naming `source` and every bad key."""
+    if raw is None:
+        raw = {}
+    if not isinstance(raw, dict):
+        raise ParamsError(f"{source}: expected a mapping of sections at the top level, got {type(raw).__name__}")
+    try:
+        return Params.model_validate(raw)
+    except ValidationError as error:
+        lines = [_describe(item) for item in error.errors()]
+        raise ParamsError(f"{source}: invalid parameters:\n  " + "\n  ".join(lines)) from None
+
+
+def load_params(path: Path | str = "params.yaml") -> Params:
+    """Read and validate a params file. Missing sections and keys take the model defaults."""
+    path = Path(path)
+    if not path.is_file():
+        raise ParamsError(f"{path}: parameter file not found")
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as error:
+        raise ParamsError(f"{path}: not valid YAML: {error}") from None
+    return validate_params(raw, str(path))

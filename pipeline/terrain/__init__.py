@@ -1,0 +1,1 @@
+"""Curriculum terrains: generation, storage, measurement and previews."""

@@ -1,0 +1,43 @@
+"""The terrain stage's work: generate both splits, store them, draw previews, record meshes."""
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from pipeline.files import atomic_path
+from pipeline.params import TerrainParams
+from pipeline.terrain.generate import generate_terrains
+from pipeline.terrain.preview import save_level_preview
+from pipeline.terrain.store import save_terrains
+from pipeline.viz.recording import log_terrain, open_recording
+
+RECORDING_GAP = 2.0
+"""Gap between neighbouring levels laid side by side in the recording, metres."""
+
+
+@dataclass(frozen=True)
+class TerrainOutputs:
+    """Where the terrain stage writes."""
+
+    data_dir: Path
+    """Heightfield arrays and metadata (read by later stages)."""
+    preview_dir: Path
+    """One PNG per level of the training split."""
+    recording: Path
+    """Rerun recording of every level of both splits as meshes."""
+
+
+def build_terrains(params: TerrainParams, outputs: TerrainOutputs) -> dict:
+    """Generate, store, preview and record the curriculum; return the stored metadata."""
+    splits = {"train": generate_terrains(params, params.seed), "eval": generate_terrains(params, params.eval_seed)}
+    metadata = save_terrains(outputs.data_dir, params, splits)
+    for name, field in splits["train"].items():
+        save_level_preview(outputs.preview_dir / f"{name}.png", name, field)
+    with atomic_path(outputs.recording) as temporary:
+        recording = open_recording(temporary, recording_id=f"terrain-seed{params.seed}-eval{params.eval_seed}")
+        for split_index, (split, levels) in enumerate(splits.items()):
+            for level_index, (name, field) in enumerate(levels.items()):
+                offset = (level_index + split_index * len(levels)) * (params.width + RECORDING_GAP)
+                log_terrain(recording, f"terrain/{split}/{name}", field, offset_y=offset)
+        recording.flush()
+        recording.disconnect()
+    return metadata

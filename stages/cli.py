@@ -1,0 +1,19 @@
+"""The `quadrl` command: one subcommand per DVC stage, plus tools."""
+
+import typer
+
+from stages.params_tool import params
+from stages.terrain import terrain
+
+app = typer.Typer(
+    name="quadrl",
+    help="Teacher-student RL for Unitree Go2 locomotion in MuJoCo. Each stage command is one DVC stage.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+app.command(help="Generate the curriculum terrains (stage `terrain`).")(terrain)
+app.command(help="Print the validated, fully defaulted parameters.")(params)
+
+if __name__ == "__main__":
+    app()
