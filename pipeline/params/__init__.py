@@ -10,9 +10,10 @@ import yaml
 from pydantic import Field, ValidationError
 
 from pipeline.params.base import StrictModel
+from pipeline.params.env import EnvParams
 from pipeline.params.terrain import LEVEL_NAMES, LevelParams, TerrainParams
 
-__all__ = ["LEVEL_NAMES", "LevelParams", "Params", "ParamsError", "TerrainParams", "load_params", "validate_params"]
+__all__ = ["EnvParams", "LEVEL_NAMES", "LevelParams", "Params", "ParamsError", "TerrainParams", "load_params", "validate_params"]
 
 
 class ParamsError(ValueError):
@@ -24,6 +25,8 @@ class Params(StrictModel):
 
     terrain: TerrainParams = Field(default_factory=TerrainParams)
     """Stage `terrain`: curriculum terrain generation."""
+    env: EnvParams = Field(default_factory=EnvParams)
+    """The simulated task, shared by the stages that train and evaluate."""
 
 
 def _dotted(location: tuple) -> str:

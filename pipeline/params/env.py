@@ -1,0 +1,229 @@
+"""Parameters of the simulated task, shared by every stage that trains or evaluates (`env` section)."""
+
+from typing import Literal, Self
+
+from pydantic import Field, model_validator
+
+from pipeline.params.base import StrictModel
+from pipeline.params.terrain import LEVEL_NAMES
+
+LevelName = Literal["flat", "gentle_slopes", "steep_slopes", "hills_rough"]
+assert set(LevelName.__args__) == set(LEVEL_NAMES)  # type: ignore[attr-defined]
+
+
+class ActionParams(StrictModel):
+    """How the policy's 12 actions in [-1, 1] become joint commands."""
+
+    mode: Literal["pd", "torque"] = "pd"
+    """`pd`: joint position targets = home pose + scale x action, tracked by PD gains (default).
+    `torque`: action x each joint's torque limit, applied directly (the seed documents' setting)."""
+    scale: float = Field(0.25, gt=0.0, le=2.0)
+    """PD mode: joint target offset per unit action, rad."""
+    kp: float = Field(30.0, gt=0.0)
+    """PD mode: proportional gain, N*m/rad."""
+    kd: float = Field(0.8, gt=0.0)
+    """PD mode: derivative gain, N*m*s/rad."""
+
+
+class NoiseParams(StrictModel):
+    """Gaussian noise on the proprioceptive observation (what a real Go2's sensors add); std devs."""
+
+    joint_pos: float = Field(0.01, ge=0.0)
+    """Joint encoder position noise, rad."""
+    joint_vel: float = Field(0.3, ge=0.0)
+    """Joint velocity noise, rad/s."""
+    gyro: float = Field(0.1, ge=0.0)
+    """IMU angular velocity noise, rad/s."""
+    gravity: float = Field(0.03, ge=0.0)
+    """IMU projected gravity noise, unit vector components."""
+
+
+class ObservationParams(StrictModel):
+    """Which groups the policy sees and how noisy the proprioceptive sensors are."""
+
+    groups: tuple[Literal["proprio", "privileged"], ...] = ("proprio", "privileged")
+    """Observation groups concatenated into the policy input, in this order (teacher: both)."""
+    imu_in_proprio: bool = True
+    """Include the IMU (projected gravity, gyro) in `proprio`; False is the seed's strict encoder-only setting."""
+    noise: NoiseParams = NoiseParams()
+    """Sensor noise on `proprio` (the privileged group is always exact)."""
+
+    @model_validator(mode="after")
+    def _groups_are_distinct(self) -> Self:
+        if not self.groups or len(set(self.groups)) != len(self.groups):
+            raise ValueError(f"groups must be a non-empty list without repeats, got {list(self.groups)}")
+        return self
+
+
+REWARD_SETS: dict[str, dict[str, float]] = {
+    # J = 0.4 r_v - 0.3 r_b - 3e-5 r_jv - 4e-5 r_T (the signs are the terms' kinds, see pipeline/env/rewards.py)
+    "seed000": {"forward_velocity": 0.4, "body_motion": 0.3, "joint_velocity": 3e-5, "joint_torque": 4e-5},
+    # QuadMove report, section 7.3
+    "quadmove": {
+        "velocity_tracking": 0.32,
+        "posture": 0.32,
+        "height": 0.10,
+        "joint_deviation": 0.02,
+        "control": 0.017,
+        "smoothness": 0.01,
+        "lateral": 0.02,
+        "alive": 0.05,
+        "leg_spread": 0.12,
+        "step_length": 0.02,
+    },
+}
+"""Default weights of each reward set; every other registered term has weight 0 unless set."""
+
+
+class RewardParams(StrictModel):
+    """Reward = sum over named terms of weight x term; rewards add, penalties subtract."""
+
+    set: Literal["seed000", "quadmove"] = "seed000"
+    """`seed000`: the seed document's J = 0.4 r_v - 0.3 r_b - 3e-5 r_jv - 4e-5 r_T.
+    `quadmove`: the ten-term reward of the QuadMove report."""
+    weights: dict[str, float] = {}
+    """Overrides of the set's weights, by term name (see `pipeline/env/rewards.py`). Weights are >= 0; each
+    term's sign (reward or penalty) is part of its definition. Extra terms (e.g. `foot_clearance`) are 0."""
+    max_forward_velocity: float = Field(2.0, gt=0.0)
+    """seed000: r_v = min(v_x, this), m/s."""
+    target_velocity: float = Field(1.0, gt=0.0)
+    """quadmove: forward velocity the velocity term peaks at, m/s."""
+    target_height: float = Field(0.30, gt=0.0)
+    """quadmove: base height above the terrain the height term peaks at, m."""
+    foot_clearance_height: float = Field(0.08, gt=0.0)
+    """foot_clearance term: swing height below which a moving foot is penalized, m."""
+
+    @model_validator(mode="after")
+    def _weights_are_known_and_nonnegative(self) -> Self:
+        from pipeline.env.rewards import TERMS  # the registry of term functions
+
+        unknown = sorted(set(self.weights) - set(TERMS))
+        if unknown:
+            raise ValueError(f"unknown reward term(s) {unknown} in weights; known terms: {sorted(TERMS)}")
+        negative = {name: value for name, value in self.weights.items() if value < 0}
+        if negative:
+            raise ValueError(
+                f"weights must be >= 0 (a term's sign is part of its definition), got {negative}"
+            )
+        return self
+
+    def resolved_weights(self) -> dict[str, float]:
+        """Weight of every registered term: the set's defaults, then the overrides, then 0."""
+        from pipeline.env.rewards import TERMS
+
+        weights = {name: 0.0 for name in TERMS}
+        weights.update(REWARD_SETS[self.set])
+        weights.update(self.weights)
+        return weights
+
+
+class TerminationParams(StrictModel):
+    """When an episode ends in a fall, and how long it may last."""
+
+    episode_length_s: float = Field(20.0, gt=0.0)
+    """Truncation time, s."""
+    min_base_height: float = Field(0.15, gt=0.0)
+    """Fall if the base is lower than this above the terrain under it, m."""
+    max_tilt_deg: float = Field(60.0, gt=0.0, le=180.0)
+    """Fall if the base's up axis tilts more than this from vertical, degrees."""
+    body_contact: bool = True
+    """Fall if the base, a hip or a thigh touches the ground."""
+
+
+class CurriculumParams(StrictModel):
+    """Which terrain level each robot walks on."""
+
+    mode: Literal["adaptive", "fixed", "staged"] = "adaptive"
+    """`adaptive`: promote/demote per robot by distance walked; `fixed`: every robot on `level`;
+    `staged`: the seed's schedule, level k after `stage_steps[k-1]` environment steps."""
+    level: LevelName = "flat"
+    """Level of `fixed` mode (evaluation pins levels this way)."""
+    initial_level: LevelName = "flat"
+    """Highest level robots start on in `adaptive` mode (each starts uniformly at or below it)."""
+    promote_distance: float = Field(12.0, gt=0.0)
+    """Adaptive: move up a level after an episode that walked at least this far forward, m."""
+    demote_distance: float = Field(3.0, ge=0.0)
+    """Adaptive: move down a level after an episode that walked less than this, m."""
+    stage_steps: tuple[int, int, int] = (500_000, 1_000_000, 1_500_000)
+    """Staged: total environment steps (all robots) at which levels 2, 3 and 4 begin."""
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Self:
+        if self.demote_distance >= self.promote_distance:
+            raise ValueError(
+                f"demote_distance ({self.demote_distance}) must be < promote_distance ({self.promote_distance})"
+            )
+        if list(self.stage_steps) != sorted(self.stage_steps):
+            raise ValueError(f"stage_steps must be increasing, got {list(self.stage_steps)}")
+        return self
+
+
+class RandomizationParams(StrictModel):
+    """Domain randomization, drawn per robot at every reset. Set `enabled: false` for the exact model."""
+
+    enabled: bool = True
+    """Master switch; false = nominal physics and no pushes (initial joint noise still applies)."""
+    friction: tuple[float, float] = (0.6, 1.2)
+    """Ground sliding friction range."""
+    added_base_mass: tuple[float, float] = (-0.5, 1.5)
+    """Mass added to the base, kg."""
+    motor_strength: tuple[float, float] = (0.9, 1.1)
+    """Factor on every joint's torque (and its limit)."""
+    push_interval_s: float = Field(8.0, gt=0.0)
+    """Seconds between pushes."""
+    push_velocity: float = Field(0.4, ge=0.0)
+    """Largest horizontal velocity change of a push, m/s (0 disables pushes)."""
+    initial_joint_noise: float = Field(0.1, ge=0.0)
+    """Uniform noise on the initial joint angles around the home pose, rad."""
+
+    @model_validator(mode="after")
+    def _ranges(self) -> Self:
+        for name in ("friction", "added_base_mass", "motor_strength"):
+            low, high = getattr(self, name)
+            if low > high:
+                raise ValueError(f"{name} range must be (low, high) with low <= high, got ({low}, {high})")
+        if self.friction[0] <= 0 or self.motor_strength[0] <= 0:
+            raise ValueError("friction and motor_strength must stay > 0")
+        return self
+
+
+class EnvParams(StrictModel):
+    """The batched Go2 terrain task."""
+
+    num_envs: int = Field(32, ge=1, le=4096)
+    """Robots simulated together."""
+    num_threads: int = Field(2, ge=1, le=64)
+    """Threads that step the MuJoCo simulations (results do not depend on it)."""
+    control_dt: float = Field(0.02, gt=0.0)
+    """Policy period, s (50 Hz)."""
+    physics_dt: float = Field(0.005, ge=0.001, le=0.01)
+    """MuJoCo time step, s; must divide control_dt."""
+    action: ActionParams = ActionParams()
+    """Action mode and gains."""
+    observation: ObservationParams = ObservationParams()
+    """Observation groups and sensor noise."""
+    reward: RewardParams = RewardParams()
+    """Reward set, weights and targets."""
+    termination: TerminationParams = TerminationParams()
+    """Falls and episode length."""
+    curriculum: CurriculumParams = CurriculumParams()
+    """Terrain level assignment."""
+    randomization: RandomizationParams = RandomizationParams()
+    """Domain randomization."""
+
+    @model_validator(mode="after")
+    def _steps_divide(self) -> Self:
+        ratio = self.control_dt / self.physics_dt
+        if abs(ratio - round(ratio)) > 1e-6:
+            raise ValueError(f"physics_dt ({self.physics_dt}) must divide control_dt ({self.control_dt})")
+        return self
+
+    @property
+    def substeps(self) -> int:
+        """Physics steps per control step."""
+        return round(self.control_dt / self.physics_dt)
+
+    @property
+    def episode_steps(self) -> int:
+        """Control steps in a full-length episode."""
+        return round(self.termination.episode_length_s / self.control_dt)
