@@ -3,7 +3,7 @@
 import mujoco
 import numpy as np
 
-from pipeline.robot import load_robot_spec
+from pipeline import robot
 from pipeline.terrain.heightfield import Heightfield
 
 TERRAIN_GEOM = "terrain"
@@ -14,6 +14,12 @@ HFIELD_BASE_THICKNESS = 0.5
 """Depth of the solid box under the heightfield surface, metres."""
 MIN_ELEVATION_RANGE = 1e-3
 """MuJoCo needs a positive elevation range; a flat level gets this (its data are all zero)."""
+FOOT_CONTACT_SENSORS = tuple(f"{leg}_foot_contact" for leg in robot.LEGS)
+"""Per foot: [found (0/1), net force (3, world frame, N) exerted by the foot on the terrain]."""
+BODY_CONTACT_BODIES = ("base",) + tuple(f"{leg}_{part}" for leg in robot.LEGS for part in ("hip", "thigh"))
+"""Bodies whose touching the terrain counts as a fall."""
+BODY_CONTACT_SENSORS = tuple(f"{body}_ground_contact" for body in BODY_CONTACT_BODIES)
+"""Per body in BODY_CONTACT_BODIES: [found (0/1)]."""
 
 
 def add_heightfield(spec: mujoco.MjSpec, field: Heightfield) -> None:
@@ -44,8 +50,34 @@ def add_heightfield(spec: mujoco.MjSpec, field: Heightfield) -> None:
     )
 
 
+def add_ground_contact_sensors(spec: mujoco.MjSpec) -> None:
+    """Contact sensors between the terrain and each foot (with force) and each fall-detecting body."""
+    field = mujoco.mjtConDataField
+    for leg, name in zip(robot.LEGS, FOOT_CONTACT_SENSORS, strict=True):
+        spec.add_sensor(
+            name=name,
+            type=mujoco.mjtSensor.mjSENS_CONTACT,
+            objtype=mujoco.mjtObj.mjOBJ_GEOM,
+            objname=f"{leg}_foot",
+            reftype=mujoco.mjtObj.mjOBJ_GEOM,
+            refname=TERRAIN_GEOM,
+            intprm=[(1 << int(field.mjCONDATA_FOUND)) | (1 << int(field.mjCONDATA_FORCE)), 3, 1],  # data, reduce=netforce, num
+        )
+    for body, name in zip(BODY_CONTACT_BODIES, BODY_CONTACT_SENSORS, strict=True):
+        spec.add_sensor(
+            name=name,
+            type=mujoco.mjtSensor.mjSENS_CONTACT,
+            objtype=mujoco.mjtObj.mjOBJ_BODY,
+            objname=body,
+            reftype=mujoco.mjtObj.mjOBJ_GEOM,
+            refname=TERRAIN_GEOM,
+            intprm=[1 << int(field.mjCONDATA_FOUND), 0, 1],
+        )
+
+
 def build_scene(field: Heightfield) -> mujoco.MjModel:
-    """Compile the Go2 on `field`."""
-    spec = load_robot_spec()
+    """Compile the Go2 on `field`, with ground contact sensors."""
+    spec = robot.load_robot_spec()
     add_heightfield(spec, field)
+    add_ground_contact_sensors(spec)
     return spec.compile()

@@ -101,3 +101,13 @@ def load_terrains(folder: Path | str, split: str = "train") -> TerrainSet:
             raise TerrainFileError(f"{path}: shape {list(heights.shape)}, metadata says {metadata['shape']}")
         levels[name] = Heightfield(heights, metadata["resolution"])
     return TerrainSet(levels=levels, spawn_x=metadata["spawn"]["x"], metadata=metadata)
+
+
+def generate_terrain_set(params: TerrainParams, split: str = "train") -> TerrainSet:
+    """The split's levels generated in memory, as `load_terrains` would read them after `quadrl terrain`."""
+    from pipeline.terrain.generate import generate_terrains
+
+    if split not in SPLITS:
+        raise ValueError(f"split must be one of {SPLITS}, got {split!r}")
+    seed = params.seed if split == "train" else params.eval_seed
+    return TerrainSet(levels=generate_terrains(params, seed), spawn_x=spawn_x(params), metadata={"seed": seed})
