@@ -2,7 +2,9 @@
 
 import typer
 
+from stages.bench import bench
 from stages.params_tool import params
+from stages.teacher import teacher
 from stages.terrain import terrain
 
 app = typer.Typer(
@@ -13,7 +15,9 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 app.command(help="Generate the curriculum terrains (stage `terrain`).")(terrain)
+app.command(help="Train the PPO teacher with privileged observations (stage `teacher`).")(teacher)
 app.command(help="Print the validated, fully defaulted parameters.")(params)
+app.command(help="Benchmark simulation and PPO throughput (a tool, not a stage).")(bench)
 
 if __name__ == "__main__":
     app()

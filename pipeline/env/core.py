@@ -152,7 +152,7 @@ class LocomotionCore:
         qpos[:, self.indices.joint_qpos] = robot.HOME_JOINT_POSITIONS + spawn[:, 3:]
         self.qpos[ids] = qpos
         self.qvel[ids] = 0.0
-        self.ctrl[ids] = self._control(np.zeros((len(ids), 12)))
+        self.ctrl[ids] = self.control(np.zeros((len(ids), 12)))
         self.batch.forward(ids, stage=mujoco.mjtStage.mjSTAGE_POS)
         self._lift_feet_clear_of_ground(ids)
         self.batch.forward(ids)
@@ -179,7 +179,8 @@ class LocomotionCore:
 
     # --- step ------------------------------------------------------------------------------------
 
-    def _control(self, action: np.ndarray) -> np.ndarray:
+    def control(self, action: np.ndarray) -> np.ndarray:
+        """Joint commands (ctrl) for clipped actions: PD targets or torques."""
         if self.params.action.mode == "pd":
             return robot.HOME_JOINT_POSITIONS + self.params.action.scale * action
         return robot.TORQUE_LIMITS * action
@@ -200,7 +201,7 @@ class LocomotionCore:
             bad = np.flatnonzero(~np.all(np.isfinite(actions), axis=1))
             raise ValueError(f"actions contain NaN or inf for robots {bad.tolist()}")
         self.previous_action, self.action = self.action, np.clip(actions, -1.0, 1.0)
-        self.ctrl[:] = self._control(self.action)
+        self.ctrl[:] = self.control(self.action)
         self._apply_pushes()
         failed = np.zeros(self.num_envs, dtype=bool)
         try:

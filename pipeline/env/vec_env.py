@@ -28,6 +28,11 @@ class RobotView:
         return LEVEL_NAMES[self._core.model_levels[self._index]]
 
     @property
+    def level_distribution(self) -> np.ndarray:
+        """Fraction of all robots on each level (the same for every robot)."""
+        return self._core.curriculum.distribution()
+
+    @property
     def episode_step(self) -> int:
         return int(self._core.episode_step[self._index])
 

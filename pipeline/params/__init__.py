@@ -11,9 +11,10 @@ from pydantic import Field, ValidationError
 
 from pipeline.params.base import StrictModel
 from pipeline.params.env import EnvParams
+from pipeline.params.teacher import TeacherParams
 from pipeline.params.terrain import LEVEL_NAMES, LevelParams, TerrainParams
 
-__all__ = ["EnvParams", "LEVEL_NAMES", "LevelParams", "Params", "ParamsError", "TerrainParams", "load_params", "validate_params"]
+__all__ = ["EnvParams", "TeacherParams", "LEVEL_NAMES", "LevelParams", "Params", "ParamsError", "TerrainParams", "load_params", "validate_params"]
 
 
 class ParamsError(ValueError):
@@ -27,6 +28,8 @@ class Params(StrictModel):
     """Stage `terrain`: curriculum terrain generation."""
     env: EnvParams = Field(default_factory=EnvParams)
     """The simulated task, shared by the stages that train and evaluate."""
+    teacher: TeacherParams = Field(default_factory=TeacherParams)
+    """Stage `teacher`: PPO with privileged observations."""
 
 
 def _dotted(location: tuple) -> str:

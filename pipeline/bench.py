@@ -1,0 +1,157 @@
+"""Throughput benchmark of the simulation and of PPO training, in control steps per second.
+
+All figures come from one run on the same task and settings (robots, threads, terrains), so their ratios
+are meaningful on a noisy machine; absolute numbers are not comparable across machines or runs.
+"""
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
+
+from pipeline.env.core import LocomotionCore
+from pipeline.env.gym_env import Go2TerrainEnv
+from pipeline.env.vec_env import Go2VecEnv
+from pipeline.params import Params
+from pipeline.teacher.ppo import make_ppo
+from pipeline.terrain.store import TerrainSet
+
+DESCRIPTIONS = {
+    "ceiling": "physics ceiling: bare mj_step substeps on the same data copies and threads",
+    "batched": "batched environment (Go2VecEnv), random actions",
+    "dummy": "gymnasium env x N in SB3 DummyVecEnv, random actions",
+    "subproc": "gymnasium env x N in SB3 SubprocVecEnv (one process each), random actions",
+    "ppo_batched": "SB3 PPO training on the batched environment",
+    "ppo_subproc": "SB3 PPO training on SubprocVecEnv",
+}
+RATIOS = {
+    "batched/subproc": ("batched", "subproc", 3.0),
+    "batched/ceiling": ("batched", "ceiling", 0.6),
+    "ppo_batched/ppo_subproc": ("ppo_batched", "ppo_subproc", 2.0),
+}
+"""name: (numerator, denominator, bar the ratio should reach)."""
+
+
+@dataclass(frozen=True)
+class BenchSettings:
+    num_envs: int
+    num_threads: int
+    seconds: float
+
+
+def timed_rate(step: Callable[[], None], steps_per_call: int, seconds: float) -> float:
+    """Calls per second x steps_per_call, after one warm-up call, over about `seconds`."""
+    step()
+    calls, start = 0, time.perf_counter()
+    while (elapsed := time.perf_counter() - start) < seconds or calls < 3:
+        step()
+        calls += 1
+    return calls * steps_per_call / elapsed
+
+
+def random_actions(num_envs: int, seed: int = 0) -> Callable[[], np.ndarray]:
+    generator = np.random.default_rng(seed)
+    return lambda: generator.uniform(-1, 1, (num_envs, 12)).astype(np.float32)
+
+
+def vec_env_rate(env: VecEnv, seconds: float) -> float:
+    env.reset()
+    actions = random_actions(env.num_envs)
+    return timed_rate(lambda: env.step(actions()), env.num_envs, seconds)
+
+
+def ceiling_rate(params: Params, terrains: TerrainSet, seconds: float) -> float:
+    """Only the physics of the batched env: the same random joint commands, `substeps` mj_steps, no
+    observation, reward or reset."""
+    core = LocomotionCore(params.env, terrains)
+    core.reset()
+    actions, substeps = random_actions(params.env.num_envs), params.env.substeps
+
+    def physics_only() -> None:
+        core.ctrl[:] = core.control(actions())
+        core.batch.step(nstep=substeps)
+
+    return timed_rate(physics_only, params.env.num_envs, seconds)
+
+
+class _IterationClock(BaseCallback):
+    """Records (time, timesteps) at every rollout start; stops training after `seconds` past the first."""
+
+    def __init__(self, seconds: float) -> None:
+        super().__init__()
+        self.seconds, self.marks = seconds, []
+
+    def _on_rollout_start(self) -> None:
+        self.marks.append((time.perf_counter(), self.num_timesteps))
+
+    def _on_step(self) -> bool:
+        return len(self.marks) < 3 or self.marks[-1][0] - self.marks[1][0] < self.seconds
+
+
+def ppo_rate(env: VecEnv, params: Params, seconds: float) -> float:
+    """Environment steps per second of PPO (collection + update), over whole iterations after the first."""
+    clock = _IterationClock(seconds)
+    model = make_ppo(env, params.teacher)
+    model.learn(total_timesteps=10**12, callback=clock)
+    (t0, n0), (t1, n1) = clock.marks[1], clock.marks[-1]
+    return (n1 - n0) / (t1 - t0)
+
+
+def gym_env_factory(params: Params, terrains: TerrainSet, index: int) -> Callable[[], Go2TerrainEnv]:
+    def make() -> Go2TerrainEnv:
+        torch.set_num_threads(1)
+        env = Go2TerrainEnv(params.env, terrains)
+        env.reset(seed=index)
+        return env
+
+    return make
+
+
+def run_bench(params: Params, terrains: TerrainSet, settings: BenchSettings, log=print) -> dict[str, float]:
+    """Every figure of DESCRIPTIONS, in control steps per second."""
+    torch.set_num_threads(1)
+    env_params = params.env.model_copy(update={"num_envs": settings.num_envs, "num_threads": settings.num_threads})
+    params = params.model_copy(update={"env": env_params})
+    factories = [gym_env_factory(params, terrains, i) for i in range(settings.num_envs)]
+    results: dict[str, float] = {}
+
+    def record(name: str, value: float) -> None:
+        results[name] = value
+        log(f"  {name:<12} {value:>10.0f} steps/s   {DESCRIPTIONS[name]}")
+
+    record("ceiling", ceiling_rate(params, terrains, settings.seconds))
+    record("batched", vec_env_rate(Go2VecEnv(params.env, terrains), settings.seconds))
+    record("dummy", vec_env_rate(DummyVecEnv(factories), settings.seconds))
+    subproc = SubprocVecEnv(factories, start_method="fork")
+    try:
+        record("subproc", vec_env_rate(subproc, settings.seconds))
+        record("ppo_subproc", ppo_rate(subproc, params, settings.seconds))
+    finally:
+        subproc.close()
+    record("ppo_batched", ppo_rate(Go2VecEnv(params.env, terrains), params, settings.seconds))
+    return results
+
+
+def ratios(results: dict[str, float]) -> dict[str, float]:
+    return {name: results[a] / results[b] for name, (a, b, _) in RATIOS.items()}
+
+
+def format_table(results: dict[str, float], settings: BenchSettings) -> str:
+    """Markdown table of figures and ratios."""
+    lines = [
+        f"Control steps per second, {settings.num_envs} robots, {settings.num_threads} simulation threads, "
+        f"~{settings.seconds:g} s per figure, 1 torch thread:",
+        "",
+        "| measurement | steps/s | what |",
+        "|---|---:|---|",
+    ]
+    lines += [f"| {name} | {results[name]:,.0f} | {DESCRIPTIONS[name]} |" for name in DESCRIPTIONS]
+    lines += ["", "| ratio | value | bar |", "|---|---:|---:|"]
+    for name, value in ratios(results).items():
+        bar = RATIOS[name][2]
+        lines.append(f"| {name} | {value:.2f} | >= {bar:g} {'(met)' if value >= bar else '(NOT met)'} |")
+    return "\n".join(lines)

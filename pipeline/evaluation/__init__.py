@@ -1,0 +1,1 @@
+"""Running trained policies on pinned terrain levels and summarizing what they did."""

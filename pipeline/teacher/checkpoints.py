@@ -1,0 +1,84 @@
+"""Resumable training checkpoints, written atomically and tied to a configuration hash.
+
+Layout of the checkpoint folder (declared `persist: true` in dvc.yaml so a killed run can resume):
+  state.json              the latest complete checkpoint: config hash, timesteps, folder name
+  step_<timesteps>/       model.zip, vecnormalize.pkl, log.csv (the training log up to that point)
+
+A checkpoint folder is written under a temporary name and renamed when complete; state.json is replaced
+atomically afterwards. A checkpoint whose hash differs from the current configuration is never resumed.
+"""
+
+import json
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+from pipeline.files import atomic_write_text
+
+STATE_FILE = "state.json"
+MODEL_FILE = "model.zip"
+NORMALIZER_FILE = "vecnormalize.pkl"
+LOG_FILE = "log.csv"
+
+
+@dataclass(frozen=True)
+class Checkpoint:
+    folder: Path
+    timesteps: int
+    state: dict
+
+    @property
+    def model(self) -> Path:
+        return self.folder / MODEL_FILE
+
+    @property
+    def normalizer(self) -> Path:
+        return self.folder / NORMALIZER_FILE
+
+    @property
+    def log(self) -> Path:
+        return self.folder / LOG_FILE
+
+
+class CheckpointStore:
+    """The checkpoints of one training configuration in `root`."""
+
+    def __init__(self, root: Path, config_hash: str) -> None:
+        self.root, self.config_hash = Path(root), config_hash
+
+    def latest(self) -> Checkpoint | None:
+        """The newest complete checkpoint of this configuration, or None (other configurations are ignored)."""
+        path = self.root / STATE_FILE
+        if not path.is_file():
+            return None
+        try:
+            state = json.loads(path.read_text())
+        except json.JSONDecodeError:
+            return None
+        folder = self.root / state.get("folder", "")
+        if state.get("config_hash") != self.config_hash or not (folder / MODEL_FILE).is_file():
+            return None
+        return Checkpoint(folder, int(state["timesteps"]), state)
+
+    def save(self, timesteps: int, write_files, extra: dict | None = None) -> Checkpoint:
+        """Call `write_files(folder)` on a fresh temporary folder, then publish it as the latest checkpoint."""
+        self.root.mkdir(parents=True, exist_ok=True)
+        name = f"step_{timesteps:012d}"
+        temporary = Path(tempfile.mkdtemp(dir=self.root, prefix=f".{name}."))
+        try:
+            write_files(temporary)
+            final = self.root / name
+            shutil.rmtree(final, ignore_errors=True)
+            temporary.rename(final)
+        finally:
+            shutil.rmtree(temporary, ignore_errors=True)
+        state = {"config_hash": self.config_hash, "timesteps": timesteps, "folder": name, **(extra or {})}
+        atomic_write_text(self.root / STATE_FILE, json.dumps(state, indent=2) + "\n")
+        self._remove_all_but(name)
+        return Checkpoint(final, timesteps, state)
+
+    def _remove_all_but(self, keep: str) -> None:
+        for child in self.root.iterdir():
+            if child.is_dir() and child.name != keep:
+                shutil.rmtree(child, ignore_errors=True)

@@ -1,0 +1,100 @@
+"""Stable-baselines3 PPO configured from `TeacherParams`, with the KL-adaptive learning rate built in.
+
+SB3 has no adaptive rule. `AdaptivePPO` owns it cleanly: a torch optimizer step pre-hook computes the exact
+Gaussian KL between the rollout policy and the current policy on the minibatch about to be applied, asks
+`KLAdaptiveLR` for the new rate and writes it into the optimizer. Everything else is SB3's PPO.
+"""
+
+import numpy as np
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.buffers import RolloutBuffer
+from stable_baselines3.common.vec_env import VecEnv
+
+from pipeline.params.teacher import TeacherParams
+from pipeline.teacher.schedules import KLAdaptiveLR, fixed, gaussian_kl, linear
+
+ACTIVATIONS = {"elu": torch.nn.ELU, "tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}
+
+
+class IndexedRolloutBuffer(RolloutBuffer):
+    """A rollout buffer that remembers which samples the last minibatch held."""
+
+    last_batch_indices: np.ndarray | None = None
+
+    def _get_samples(self, batch_inds, env=None):
+        self.last_batch_indices = batch_inds
+        return super()._get_samples(batch_inds, env)
+
+
+class AdaptivePPO(PPO):
+    """PPO whose learning rate follows `KLAdaptiveLR` minibatch by minibatch (when `kl_schedule` is set)."""
+
+    def __init__(self, *args, kl_schedule: KLAdaptiveLR | None = None, **kwargs) -> None:
+        self.kl_schedule = kl_schedule
+        self.last_kl = float("nan")
+        super().__init__(*args, **kwargs)
+        if kl_schedule is not None:
+            self.policy.optimizer.register_step_pre_hook(self._adapt_learning_rate)
+        self._old_distribution: tuple[torch.Tensor, torch.Tensor] | None = None
+
+    def train(self) -> None:
+        self._old_distribution = None
+        super().train()
+        if self.kl_schedule is not None:
+            self.logger.record("train/adaptive_kl", self.last_kl)
+            self.logger.record("train/learning_rate", self.kl_schedule.lr)
+
+    def _distribution(self, observations: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        distribution = self.policy.get_distribution(observations).distribution
+        return distribution.mean, distribution.stddev
+
+    def _adapt_learning_rate(self, optimizer, args, kwargs) -> None:
+        buffer = self.rollout_buffer
+        with torch.no_grad():
+            if self._old_distribution is None:  # first minibatch: parameters are still the rollout policy's
+                observations = torch.as_tensor(buffer.observations, device=self.device)
+                self._old_distribution = self._distribution(observations)
+            indices = torch.as_tensor(buffer.last_batch_indices, device=self.device)
+            old_mean, old_std = (tensor[indices] for tensor in self._old_distribution)
+            mean, std = self._distribution(torch.as_tensor(buffer.observations[buffer.last_batch_indices]))
+            self.last_kl = float(gaussian_kl(old_mean, old_std, mean, std))
+        lr = self.kl_schedule.update(self.last_kl)
+        for group in optimizer.param_groups:
+            group["lr"] = lr
+
+
+def make_ppo(env: VecEnv, params: TeacherParams, verbose: int = 0) -> AdaptivePPO:
+    """PPO on `env` with the teacher's hyperparameters, networks and learning-rate schedule."""
+    ppo = params.ppo
+    rollout = env.num_envs * ppo.n_steps
+    if rollout % ppo.num_minibatches:
+        raise ValueError(
+            f"teacher.ppo.num_minibatches ({ppo.num_minibatches}) must divide num_envs x n_steps ({rollout})"
+        )
+    kl_schedule = KLAdaptiveLR(ppo.learning_rate, ppo.target_kl) if ppo.schedule == "adaptive" else None
+    learning_rate = {"fixed": fixed, "linear": linear}.get(ppo.schedule, lambda lr: kl_schedule)(ppo.learning_rate)
+    return AdaptivePPO(
+        "MlpPolicy",
+        env,
+        kl_schedule=kl_schedule,
+        learning_rate=learning_rate,
+        n_steps=ppo.n_steps,
+        batch_size=rollout // ppo.num_minibatches,
+        n_epochs=ppo.n_epochs,
+        gamma=ppo.gamma,
+        gae_lambda=ppo.gae_lambda,
+        clip_range=ppo.clip_range,
+        ent_coef=ppo.ent_coef,
+        vf_coef=ppo.vf_coef,
+        max_grad_norm=ppo.max_grad_norm,
+        rollout_buffer_class=IndexedRolloutBuffer,
+        policy_kwargs={
+            "net_arch": {"pi": list(params.policy.actor_hidden), "vf": list(params.policy.critic_hidden)},
+            "activation_fn": ACTIVATIONS[params.policy.activation],
+            "log_std_init": ppo.initial_log_std,
+        },
+        seed=params.seed,
+        device="cpu",
+        verbose=verbose,
+    )

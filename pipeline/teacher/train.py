@@ -1,0 +1,141 @@
+"""Train the PPO teacher: environment, normalization, resume from checkpoint, log, final outputs."""
+
+import csv
+import io
+import json
+import math
+import shutil
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import torch
+from stable_baselines3.common.vec_env import VecNormalize
+
+from pipeline.env.vec_env import Go2VecEnv
+from pipeline.files import atomic_path, atomic_write_text
+from pipeline.hashing import config_hash
+from pipeline.params import Params
+from pipeline.teacher.checkpoints import MODEL_FILE, NORMALIZER_FILE, Checkpoint, CheckpointStore
+from pipeline.teacher.monitor import TrainingMonitor
+from pipeline.teacher.ppo import AdaptivePPO, make_ppo
+from pipeline.terrain.store import load_terrains
+
+OBSERVATION_CLIP = 10.0
+"""Normalized observations are clipped to +-this."""
+MANIFEST_FILE = "manifest.json"
+
+
+@dataclass(frozen=True)
+class TeacherOutputs:
+    model_dir: Path
+    """model.zip, vecnormalize.pkl, manifest.json."""
+    checkpoint_dir: Path
+    """Resumable checkpoints (persisted across `dvc repro`)."""
+    log_csv: Path
+    """One row per PPO iteration (DVC plots)."""
+
+
+def teacher_env_params(params: Params):
+    """The environment the teacher trains in: `env`, with `teacher.num_envs` robots if set."""
+    if params.teacher.num_envs is None:
+        return params.env
+    return params.env.model_copy(update={"num_envs": params.teacher.num_envs})
+
+
+def teacher_config_hash(params: Params, terrain_metadata: dict) -> str:
+    """What a checkpoint must match to be resumed: env and teacher params and the training terrains."""
+    return config_hash(
+        env=teacher_env_params(params), teacher=params.teacher, terrain=terrain_metadata["files"]["train"]
+    )
+
+
+def write_log(path: Path, rows: list[dict]) -> None:
+    """The training log as CSV (atomically)."""
+    if not rows:
+        atomic_write_text(path, "")
+        return
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=list(rows[0]))
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: ("" if isinstance(v, float) and math.isnan(v) else v) for k, v in row.items()})
+    atomic_write_text(path, buffer.getvalue())
+
+
+def read_log(path: Path) -> list[dict]:
+    with open(path, newline="") as handle:
+        return [{k: float(v) if v != "" else math.nan for k, v in row.items()} for row in csv.DictReader(handle)]
+
+
+def _save_model_files(model: AdaptivePPO, normalizer: VecNormalize, folder: Path) -> None:
+    with atomic_path(folder / MODEL_FILE) as temporary:
+        model.save(temporary)
+        if not temporary.exists() and temporary.with_suffix(temporary.suffix + ".zip").exists():
+            temporary.with_suffix(temporary.suffix + ".zip").rename(temporary)
+    with atomic_path(folder / NORMALIZER_FILE) as temporary:
+        normalizer.save(temporary)
+
+
+def train_teacher(params: Params, terrain_dir: Path, outputs: TeacherOutputs, show_progress: bool = True) -> dict:
+    """Train (or resume) the teacher; write the model, normalizer, manifest and log. Returns the manifest."""
+    torch.set_num_threads(1)  # two torch threads beside the simulation threads run PPO ~40x slower on 2 cores
+    terrains = load_terrains(terrain_dir, "train")
+    settings = params.teacher
+    digest = teacher_config_hash(params, terrains.metadata)
+    store = CheckpointStore(outputs.checkpoint_dir, digest)
+    env = Go2VecEnv(teacher_env_params(params), terrains, seed=settings.seed)
+    resumed: Checkpoint | None = store.latest()
+    if resumed is not None:
+        normalizer = VecNormalize.load(str(resumed.normalizer), env)
+        model = AdaptivePPO.load(resumed.model, env=normalizer, device="cpu")
+        rows = read_log(resumed.log)
+        print(f"teacher: resuming from {resumed.folder} at {resumed.timesteps} steps")
+    else:
+        normalizer = VecNormalize(env, norm_obs=True, norm_reward=True, clip_obs=OBSERVATION_CLIP, gamma=settings.ppo.gamma)
+        model = make_ppo(normalizer, settings)
+        rows = []
+    offset = rows[-1]["wall_time"] if rows else 0.0
+
+    def checkpoint(monitor: TrainingMonitor) -> None:
+        def write(folder: Path) -> None:
+            _save_model_files(model, normalizer, folder)
+            write_log(folder / "log.csv", monitor.rows)
+
+        store.save(monitor.num_timesteps, write, {"wall_time": monitor.wall_time})
+
+    layout = env.layout
+    monitor = TrainingMonitor(
+        total_timesteps=settings.total_timesteps,
+        term_names=env.core.reward_function.term_names,
+        describe_obs_column=lambda column: next(
+            f"{key}[{column - s.start}]" for key, s in layout.slices.items() if s.start <= column < s.stop
+        ),
+        checkpoint=checkpoint,
+        checkpoint_every=settings.checkpoint_every,
+        log_every=settings.log_every,
+        rows=rows,
+        wall_time_offset=offset,
+        show_progress=show_progress,
+    )
+    remaining = settings.total_timesteps - model.num_timesteps
+    start = time.perf_counter()
+    if remaining > 0:
+        model.learn(total_timesteps=remaining, callback=monitor, reset_num_timesteps=False)
+    outputs.model_dir.mkdir(parents=True, exist_ok=True)
+    _save_model_files(model, normalizer, outputs.model_dir)
+    write_log(outputs.log_csv, monitor.rows)
+    manifest = {
+        "config_hash": digest,
+        "timesteps": int(model.num_timesteps),
+        "wall_time_s": round(monitor.wall_time if remaining > 0 else offset, 1),
+        "this_run_wall_time_s": round(time.perf_counter() - start, 1),
+        "resumed_from": resumed.timesteps if resumed else None,
+        "observation_layout": layout.as_dict(),
+        "observation_groups": list(layout.groups),
+        "reward_terms": env.core.reward_function.term_names,
+        "num_envs": env.num_envs,
+    }
+    atomic_write_text(outputs.model_dir / MANIFEST_FILE, json.dumps(manifest, indent=2) + "\n")
+    shutil.rmtree(outputs.checkpoint_dir / ".tmp", ignore_errors=True)
+    return manifest

@@ -1,0 +1,35 @@
+"""`quadrl bench`: throughput of the simulation and of PPO, as a table (a tool, not a DVC stage)."""
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from pipeline.bench import BenchSettings, format_table, ratios, run_bench
+from pipeline.files import atomic_write_text
+from pipeline.terrain.store import generate_terrain_set
+from stages.common import ParamsOption, load_params_or_exit
+
+
+def bench(
+    params: ParamsOption = Path("params.yaml"),
+    seconds: Annotated[float, typer.Option(min=0.1, help="Seconds each measurement runs.")] = 10.0,
+    num_envs: Annotated[int | None, typer.Option(min=1, help="Robots (default: env.num_envs).")] = None,
+    num_threads: Annotated[int | None, typer.Option(min=1, help="Simulation threads (default: env.num_threads).")] = None,
+    json_path: Annotated[Path | None, typer.Option("--json", help="Also write every figure and ratio here.")] = None,
+) -> None:
+    """Print control steps per second of the physics ceiling, the batched env, DummyVecEnv, SubprocVecEnv
+    and PPO on the batched env and on SubprocVecEnv, with their ratios."""
+    loaded = load_params_or_exit(params)
+    settings = BenchSettings(
+        num_envs=num_envs or loaded.env.num_envs,
+        num_threads=num_threads or loaded.env.num_threads,
+        seconds=seconds,
+    )
+    terrains = generate_terrain_set(loaded.terrain, "train")
+    results = run_bench(loaded, terrains, settings, log=typer.echo)
+    typer.echo("\n" + format_table(results, settings))
+    if json_path is not None:
+        payload = {**results, "ratios": ratios(results), "settings": settings.__dict__}
+        atomic_write_text(json_path, json.dumps(payload, indent=2) + "\n")

@@ -1,0 +1,149 @@
+"""Teacher: the KL-adaptive schedule, PPO wiring, divergence guard, checkpoints, a tiny training run."""
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+import yaml
+
+from pipeline.params import validate_params
+from pipeline.teacher.checkpoints import CheckpointStore
+from pipeline.teacher.monitor import TrainingDivergedError, _check_finite
+from pipeline.teacher.schedules import KLAdaptiveLR, gaussian_kl, linear
+from pipeline.teacher.train import TeacherOutputs, read_log, train_teacher
+from pipeline.terrain.build import TerrainOutputs, build_terrains
+from tests.conftest import TINY_PARAMS
+
+
+def test_kl_rule_on_a_hand_built_sequence():
+    schedule = KLAdaptiveLR(lr=1e-3, target_kl=0.01)
+    expected = []
+    lr = 1e-3
+    for kl in [0.05, 0.021, 0.02, 0.01, 0.0049, 0.001, 0.0, 0.3]:
+        if kl > 0.02:
+            lr = max(1e-5, lr / 1.5)
+        elif 0 < kl < 0.005:
+            lr = min(1e-2, lr * 1.5)
+        expected.append(lr)
+    assert [schedule.update(kl) for kl in [0.05, 0.021, 0.02, 0.01, 0.0049, 0.001, 0.0, 0.3]] == pytest.approx(expected)
+    assert schedule(0.3) == schedule.lr  # as an SB3 schedule it returns the current rate
+
+
+def test_kl_rule_respects_floor_and_cap():
+    low = KLAdaptiveLR(lr=2e-5, target_kl=0.01)
+    assert [low.update(1.0) for _ in range(5)][-1] == 1e-5
+    high = KLAdaptiveLR(lr=8e-3, target_kl=0.01)
+    assert [high.update(1e-4) for _ in range(5)][-1] == 1e-2
+
+
+def test_gaussian_kl_matches_torch():
+    generator = torch.Generator().manual_seed(0)
+    old_mean, mean = torch.randn(64, 12, generator=generator), torch.randn(64, 12, generator=generator)
+    old_std, std = torch.rand(64, 12, generator=generator) + 0.2, torch.rand(64, 12, generator=generator) + 0.2
+    reference = torch.distributions.kl_divergence(
+        torch.distributions.Normal(old_mean, old_std), torch.distributions.Normal(mean, std)
+    ).sum(-1).mean()
+    assert float(gaussian_kl(old_mean, old_std, mean, std)) == pytest.approx(float(reference), rel=1e-5)
+
+
+def test_linear_schedule():
+    assert linear(1e-3)(1.0) == 1e-3 and linear(1e-3)(0.25) == pytest.approx(2.5e-4)
+
+
+def test_finite_guard_names_the_observation_element():
+    values = np.zeros((3, 5))
+    values[2, 4] = np.nan
+    with pytest.raises(TrainingDivergedError, match=r"an observation is nan at index \(2, 4\) \(robot 2, obs\[4\]\)"):
+        _check_finite("an observation", values, lambda column: f"obs[{column}]")
+    _check_finite("fine", np.ones(3))
+
+
+def test_checkpoint_store_publishes_whole_checkpoints_only(tmp_path: Path):
+    store = CheckpointStore(tmp_path, "abc")
+    assert store.latest() is None
+
+    def write(folder: Path) -> None:
+        (folder / "model.zip").write_text("m")
+
+    store.save(100, write)
+    store.save(200, write)
+    latest = store.latest()
+    assert latest.timesteps == 200 and latest.model.read_text() == "m"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["state.json", "step_000000000200"]
+
+    def crash(folder: Path) -> None:
+        (folder / "model.zip").write_text("half")
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        store.save(300, crash)
+    assert store.latest().timesteps == 200
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")], "temporary folder left behind"
+    assert CheckpointStore(tmp_path, "other-config").latest() is None
+
+
+TINY_TEACHER = {
+    **TINY_PARAMS,
+    "env": {"num_envs": 4, "termination": {"episode_length_s": 0.4}},
+    "teacher": {
+        "total_timesteps": 256,
+        "checkpoint_every": 64,
+        "log_every": 1,
+        "ppo": {"n_steps": 16, "num_minibatches": 2},
+        "policy": {"actor_hidden": [16], "critic_hidden": [16]},
+    },
+}
+
+
+@pytest.fixture(scope="module")
+def tiny_terrain(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("terrain")
+    params = validate_params(TINY_TEACHER)
+    build_terrains(params.terrain, TerrainOutputs(folder / "data", folder / "previews", folder / "t.rrd"))
+    return folder / "data"
+
+
+def _outputs(root: Path) -> TeacherOutputs:
+    return TeacherOutputs(root / "model", root / "checkpoints", root / "training.csv")
+
+
+def test_tiny_training_writes_outputs_and_resumes(tiny_terrain: Path, tmp_path: Path, capsys):
+    params = validate_params(TINY_TEACHER)
+    manifest = train_teacher(params, tiny_terrain, _outputs(tmp_path), show_progress=False)
+    assert manifest["timesteps"] >= 256 and manifest["resumed_from"] is None
+    for name in ("model.zip", "vecnormalize.pkl", "manifest.json"):
+        assert (tmp_path / "model" / name).is_file()
+    rows = read_log(tmp_path / "training.csv")
+    assert len(rows) == 4  # 256 steps / (4 robots x 16 steps)
+    for column in ("timesteps", "wall_time", "mean_return", "fall_rate", "forward_velocity", "value_loss",
+                   "explained_variance", "entropy_loss", "learning_rate", "approx_kl", "level_flat",
+                   "term_forward_velocity", "episode_length"):
+        assert column in rows[-1]
+    assert math.isfinite(rows[-1]["mean_return"]) and rows[-1]["timesteps"] == manifest["timesteps"]
+    state = json.loads((tmp_path / "checkpoints" / "state.json").read_text())
+    assert state["timesteps"] >= 192
+
+    longer = validate_params({**TINY_TEACHER, "teacher": {**TINY_TEACHER["teacher"], "total_timesteps": 384}})
+    # A changed configuration (total steps differ) must not resume.
+    manifest = train_teacher(longer, tiny_terrain, _outputs(tmp_path), show_progress=False)
+    assert manifest["resumed_from"] is None
+    # The same configuration resumes from its last checkpoint and continues the log.
+    again = train_teacher(longer, tiny_terrain, _outputs(tmp_path), show_progress=False)
+    assert again["resumed_from"] is not None and "resuming from" in capsys.readouterr().out
+    assert read_log(tmp_path / "training.csv")[0]["iteration"] == 1
+
+
+def test_adaptive_schedule_moves_the_optimizer_rate(tiny_terrain: Path, tmp_path: Path):
+    params = validate_params(TINY_TEACHER)
+    train_teacher(params, tiny_terrain, _outputs(tmp_path), show_progress=False)
+    rates = {row["learning_rate"] for row in read_log(tmp_path / "training.csv")}
+    assert len(rates) > 1 or rates != {5e-4}
+
+
+def test_bad_minibatch_count_is_a_clear_error(tiny_terrain: Path, tmp_path: Path):
+    bad = validate_params({**TINY_TEACHER, "teacher": {**TINY_TEACHER["teacher"], "ppo": {"n_steps": 15, "num_minibatches": 7}}})
+    with pytest.raises(ValueError, match=r"teacher.ppo.num_minibatches \(7\) must divide num_envs x n_steps \(60\)"):
+        train_teacher(bad, tiny_terrain, _outputs(tmp_path), show_progress=False)
