@@ -3,3 +3,12 @@
 terrain:
   seed: 0
   eval_seed: 1
+env:
+  num_envs: 64
+teacher:
+  seed: 0
+  total_timesteps: 6000000
+  ppo:
+    learning_rate: 0.0005
+    schedule: adaptive
+    ent_coef: 0.01

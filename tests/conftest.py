@@ -9,7 +9,17 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 
 TINY_PARAMS = {
     "terrain": {"seed": 3, "eval_seed": 4, "length": 8.0, "width": 3.0, "resolution": 0.1, "spawn_pad": 1.5},
+    "env": {"num_envs": 4, "termination": {"episode_length_s": 0.4}},
+    "teacher": {
+        "total_timesteps": 256,
+        "checkpoint_every": 64,
+        "log_every": 1,
+        "eval_episodes": 2,
+        "ppo": {"n_steps": 16, "num_minibatches": 2},
+        "policy": {"actor_hidden": [16], "critic_hidden": [16]},
+    },
 }
+"""Every stage in seconds: small terrains, 4 robots, 0.4 s episodes, 256 teacher steps."""
 
 
 @pytest.fixture

@@ -1,5 +1,6 @@
 """End to end: `dvc repro` in a throw-away copy of the repository with tiny parameters."""
 
+import json
 import os
 import shutil
 import subprocess
@@ -48,6 +49,10 @@ def test_dvc_repro_runs_then_is_up_to_date(repo_copy: Path):
     assert (repo_copy / "data" / "terrain" / "terrain.json").is_file()
     assert (repo_copy / "data" / "recordings" / "terrain.rrd").is_file()
     assert len(list((repo_copy / "reports" / "terrain").glob("*.png"))) == 4
+    assert (repo_copy / "data" / "teacher" / "model.zip").is_file()
+    assert (repo_copy / "reports" / "teacher" / "training.csv").is_file()
+    metrics = json.loads((repo_copy / "reports" / "teacher" / "metrics.json").read_text())
+    assert set(metrics["levels"]) == {"flat", "gentle_slopes", "steep_slopes", "hills_rough"}
     second = _run(["dvc", "repro"], repo_copy)
     assert "didn't change, skipping" in second
     assert "Running stage" not in second

@@ -85,17 +85,7 @@ def test_checkpoint_store_publishes_whole_checkpoints_only(tmp_path: Path):
     assert CheckpointStore(tmp_path, "other-config").latest() is None
 
 
-TINY_TEACHER = {
-    **TINY_PARAMS,
-    "env": {"num_envs": 4, "termination": {"episode_length_s": 0.4}},
-    "teacher": {
-        "total_timesteps": 256,
-        "checkpoint_every": 64,
-        "log_every": 1,
-        "ppo": {"n_steps": 16, "num_minibatches": 2},
-        "policy": {"actor_hidden": [16], "critic_hidden": [16]},
-    },
-}
+TINY_TEACHER = TINY_PARAMS
 
 
 @pytest.fixture(scope="module")

@@ -94,6 +94,7 @@ class LocomotionCore:
         self.previous_action = np.zeros((n, 12))
         self.last_contact = np.ones((n, 4), dtype=bool)
         self.liftoff_x = np.zeros((n, 4))
+        self.liftoff_step = np.zeros((n, 4), dtype=np.int64)
         self.previous_foot_pos = np.zeros((n, 4, 3))
         self.stats = EpisodeStats(n, self.reward_function.term_names)
         self.noise_scales = proprio_noise_scales(params.observation)
@@ -163,6 +164,7 @@ class LocomotionCore:
         self.previous_action[ids] = 0.0
         self.last_contact[ids] = m.foot_contact[ids]
         self.liftoff_x[ids] = m.foot_pos[ids, :, 0]
+        self.liftoff_step[ids] = 0
         self.previous_foot_pos[ids] = m.foot_pos[ids]
         self.stats.clear(ids)
         self.obs[ids] = self._observe(m, ids)
@@ -230,7 +232,10 @@ class LocomotionCore:
         touchdown = m.foot_contact & ~self.last_contact
         liftoff = ~m.foot_contact & self.last_contact
         step_length = np.where(touchdown, m.foot_pos[:, :, 0] - self.liftoff_x, 0.0)
+        airborne_steps = self.episode_step[:, None] - self.liftoff_step  # steps observed in the air
+        swing_time = np.where(touchdown, airborne_steps * self.params.control_dt, 0.0)
         self.liftoff_x = np.where(liftoff, m.foot_pos[:, :, 0], self.liftoff_x)
+        self.liftoff_step = np.where(liftoff, self.episode_step[:, None], self.liftoff_step)
         self.last_contact = m.foot_contact
         foot_speed = np.linalg.norm(m.foot_pos[:, :, :2] - self.previous_foot_pos[:, :, :2], axis=2)
         self.previous_foot_pos = m.foot_pos
@@ -250,6 +255,7 @@ class LocomotionCore:
             foot_speed_xy=foot_speed / self.params.control_dt,
             foot_contact=m.foot_contact,
             step_length=step_length,
+            swing_time=swing_time,
         )
 
     def _fell(self, m: Measurements) -> np.ndarray:

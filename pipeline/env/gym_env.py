@@ -37,7 +37,6 @@ class Go2TerrainEnv(gymnasium.Env):
         self.core = LocomotionCore(params, terrains, seed=0)
         self.observation_space = gymnasium.spaces.Box(-np.inf, np.inf, (self.core.layout.size,), np.float32)
         self.action_space = gymnasium.spaces.Box(-1.0, 1.0, (12,), np.float32)
-        self._episode_running = False
 
     @property
     def layout(self):
@@ -47,10 +46,8 @@ class Go2TerrainEnv(gymnasium.Env):
         super().reset(seed=seed)
         if seed is not None:
             self.core.seed([seed])
-        elif self._episode_running:
-            self.core.finish_episodes(np.array([0]), np.array([False]))
+        # An episode abandoned mid-way does not move the curriculum (as with Go2VecEnv.reset()).
         obs = self.core.reset()[0].copy()
-        self._episode_running = True
         return obs, {"terrain_level": LEVEL_NAMES[self.core.model_levels[0]]}
 
     def step(self, action):
@@ -60,5 +57,4 @@ class Go2TerrainEnv(gymnasium.Env):
         info["terms"] = {name: float(value[0]) for name, value in result.terms.items()}
         if terminated or truncated:
             info["episode"] = self.core.finish_episodes(np.array([0]), result.terminated)[0]
-            self._episode_running = False
         return result.obs[0].copy(), float(result.reward[0]), terminated, truncated, info

@@ -103,7 +103,7 @@ def proprio(m: Measurements, last_action: np.ndarray, imu: bool) -> np.ndarray:
 
 
 def privileged(m: Measurements, physics: PhysicalParameters) -> np.ndarray:
-    """The privileged group, (N, 86)."""
+    """The privileged group, (N, 83)."""
     n = len(m.base_height)
     return np.concatenate(
         [

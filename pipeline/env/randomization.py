@@ -41,19 +41,29 @@ def draw_physical_parameters(
 
 
 class ModelWriter:
-    """Writes one robot's physical parameters into its own MjModel copy, by name."""
+    """Writes one robot's physical parameters into its own MjModel copy, by name.
+
+    Friction goes on the terrain and on the feet (MuJoCo takes the larger of two geoms' frictions, so
+    setting only one side would ignore draws below the other's value). Motor strength scales the
+    actuator's gain, bias and force limit, which scales the joint torque in both action modes without
+    moving a PD servo's target (scaling the gear would).
+    """
 
     def __init__(self, template: mujoco.MjModel) -> None:
-        self.terrain_geom = template.geom(TERRAIN_GEOM).id
+        self.friction_geoms = np.r_[template.geom(TERRAIN_GEOM).id, robot.foot_geom_ids(template)]
         self.base_body = template.body(robot.BASE_BODY).id
         self.actuators = robot.actuator_ids(template)
         self.nominal_base_mass = float(template.body_mass[self.base_body])
-        self.nominal_gear = template.actuator_gear[self.actuators, 0].copy()
+        self.nominal_gain = template.actuator_gainprm[self.actuators, 0].copy()
+        self.nominal_bias = template.actuator_biasprm[self.actuators, 1:3].copy()
+        self.nominal_forcerange = template.actuator_forcerange[self.actuators].copy()
 
     def write(self, model: mujoco.MjModel, friction: float, added_base_mass: float, motor_strength: float) -> None:
-        model.geom_friction[self.terrain_geom, 0] = friction
+        model.geom_friction[self.friction_geoms, 0] = friction
         model.body_mass[self.base_body] = self.nominal_base_mass + added_base_mass
-        model.actuator_gear[self.actuators, 0] = self.nominal_gear * motor_strength
+        model.actuator_gainprm[self.actuators, 0] = self.nominal_gain * motor_strength
+        model.actuator_biasprm[self.actuators, 1:3] = self.nominal_bias * motor_strength
+        model.actuator_forcerange[self.actuators] = self.nominal_forcerange * motor_strength
 
 
 def draw_pushes(

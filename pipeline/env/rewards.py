@@ -35,6 +35,7 @@ class RewardInputs:
     foot_speed_xy: np.ndarray  # (N, 4) horizontal foot speed, m/s
     foot_contact: np.ndarray  # (N, 4) bool
     step_length: np.ndarray  # (N, 4) forward distance covered by a foot's swing that ended this step, else 0, m
+    swing_time: np.ndarray  # (N, 4) duration of a foot's swing that ended this step, else 0, s
 
 
 Kind = Literal["reward", "penalty"]
@@ -154,8 +155,9 @@ def leg_spread(s: RewardInputs, p: "RewardParams") -> np.ndarray:
 
 @term("reward")
 def step_length(s: RewardInputs, p: "RewardParams") -> np.ndarray:
-    """Longer steps: forward distance of the swings that ended this step, each capped at 0.3 m, / 0.3."""
-    return np.sum(np.clip(s.step_length, 0.0, 0.3), axis=1) / 0.3
+    """Longer steps: forward distance of the swings that ended this step, each capped at 0.3 m, summed and
+    divided by 0.6 (a trot lands two feet at once), at most 1."""
+    return np.minimum(np.sum(np.clip(s.step_length, 0.0, 0.3), axis=1) / 0.6, 1.0)
 
 
 # --- extra terms (weight 0 unless set) -----------------------------------------------------------
@@ -166,6 +168,12 @@ def foot_clearance(s: RewardInputs, p: "RewardParams") -> np.ndarray:
     """Swinging feet below the clearance height, weighted by their speed (the seed's future work)."""
     shortfall = np.maximum(p.foot_clearance_height - s.foot_height, 0.0) ** 2
     return np.sum(shortfall * s.foot_speed_xy * ~s.foot_contact, axis=1)
+
+
+@term("reward")
+def feet_air_time(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+    """legged_gym's stepping reward: at each touchdown, swing duration minus the target (may be negative)."""
+    return np.sum(np.where(s.swing_time > 0, s.swing_time - p.air_time_target, 0.0), axis=1)
 
 
 @term("penalty")

@@ -52,9 +52,9 @@ class RobotView:
         return getattr(self._core, name)
 
     def __setattr__(self, name: str, value: Any) -> None:
-        if isinstance(getattr(type(self), name, None), property):
-            raise AttributeError(f"{name!r} is read-only; use a method (e.g. set_level) to change it")
-        setattr(self._core, name, value)
+        raise AttributeError(
+            f"robot attribute {name!r} cannot be set per robot; use env_method (e.g. 'set_level')"
+        )
 
 
 class Go2VecEnv(VecEnv):

@@ -42,3 +42,15 @@ def summarize(episodes: list[dict]) -> dict[str, float | list[float]]:
         "contact_fraction": np.mean([e["contact_fraction"] for e in episodes], axis=0).round(4).tolist(),
         "mean_squared_torque": float(np.mean([e["mean_squared_torque"] for e in episodes])),
     }
+
+
+def evaluate_levels(
+    policy: Policy, env_params: EnvParams, terrains: TerrainSet, episodes: int, seed: int
+) -> dict[str, dict]:
+    """`summarize(run_episodes(...))` on every level, in curriculum order."""
+    from pipeline.params import LEVEL_NAMES
+
+    return {
+        level: summarize(run_episodes(policy, env_params, terrains, level, episodes, seed + index))
+        for index, level in enumerate(LEVEL_NAMES)
+    }

@@ -92,6 +92,8 @@ class RewardParams(StrictModel):
     """quadmove: base height above the terrain the height term peaks at, m."""
     foot_clearance_height: float = Field(0.08, gt=0.0)
     """foot_clearance term: swing height below which a moving foot is penalized, m."""
+    air_time_target: float = Field(0.25, gt=0.0)
+    """feet_air_time term: swing duration that earns nothing; longer swings earn, shorter ones cost, s."""
 
     @model_validator(mode="after")
     def _weights_are_known_and_nonnegative(self) -> Self:

@@ -74,3 +74,5 @@ class TeacherParams(StrictModel):
     """Save a resumable checkpoint every this many environment steps."""
     log_every: int = Field(5, ge=1)
     """Print a one-line summary every this many PPO iterations."""
+    eval_episodes: int = Field(16, ge=1)
+    """After training: episodes per level on the evaluation terrains for `reports/teacher/metrics.json`."""
