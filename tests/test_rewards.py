@@ -45,6 +45,7 @@ def make_inputs(**overrides) -> RewardInputs:
         foot_contact=np.array([[True, False, False, True], [True, True, False, False]]),
         step_length=np.array([[0.2, 0.0, 0.0, 0.0], [0.0, 0.1, 0.0, 0.0]]),
         swing_time=np.array([[0.3, 0.0, 0.0, 0.0], [0.0, 0.2, 0.0, 0.0]]),
+        air_time=np.array([[0.0, 0.7, 0.1, 0.0], [0.0, 0.0, 0.3, 0.9]]),
     )
     values.update(overrides)
     return RewardInputs(**_known(values))
@@ -78,6 +79,7 @@ def random_inputs(seed: int, n: int = 64) -> RewardInputs:
         foot_contact=contact,
         step_length=np.where(touchdown, rng.uniform(-0.2, 0.6, (n, 1)), 0.0),
         swing_time=np.where(touchdown, rng.uniform(0.02, 1.0, (n, 1)), 0.0),
+        air_time=np.where(contact, 0.0, rng.uniform(0.0, 1.0, (n, 4))),
     )
     return RewardInputs(**_known(values))
 
@@ -281,3 +283,11 @@ def test_joint_torque_term_uses_the_actuator_torques_of_the_simulation(terrains)
             assert result.terms["joint_torque"][i] == pytest.approx(-4e-5 * np.sum(tau**2), rel=1e-12)
             qd = data.qvel[robot.joint_dof_addresses(core.models[i])]
             assert result.terms["joint_velocity"][i] == pytest.approx(-3e-5 * np.sum(qd**2), rel=1e-12)
+
+
+def test_feet_air_time_credits_swings_up_to_the_cap_and_long_swing_penalizes_beyond():
+    params = RewardParams(air_time_target=0.25, air_time_max=0.5)
+    s = make_inputs(swing_time=np.array([[0.3, 0.0, 0.0, 0.9], [0.1, 0.0, 0.0, 0.0]]))
+    np.testing.assert_allclose(TERMS["feet_air_time"].function(s, params), [0.05 + 0.25, -0.15])
+    s = make_inputs(air_time=np.array([[0.0, 0.7, 0.1, 0.0], [0.0, 0.0, 0.3, 0.9]]))
+    np.testing.assert_allclose(TERMS["long_swing"].function(s, params), [0.2, 0.4])

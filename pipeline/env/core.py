@@ -236,6 +236,7 @@ class LocomotionCore:
         swing_time = np.where(touchdown, airborne_steps * self.params.control_dt, 0.0)
         self.liftoff_x = np.where(liftoff, m.foot_pos[:, :, 0], self.liftoff_x)
         self.liftoff_step = np.where(liftoff, self.episode_step[:, None], self.liftoff_step)
+        air_time = np.where(m.foot_contact, 0.0, (self.episode_step[:, None] - self.liftoff_step) * self.params.control_dt)
         self.last_contact = m.foot_contact
         foot_speed = np.linalg.norm(m.foot_pos[:, :, :2] - self.previous_foot_pos[:, :, :2], axis=2)
         self.previous_foot_pos = m.foot_pos
@@ -256,6 +257,7 @@ class LocomotionCore:
             foot_contact=m.foot_contact,
             step_length=step_length,
             swing_time=swing_time,
+            air_time=air_time,
         )
 
     def _fell(self, m: Measurements) -> np.ndarray:

@@ -36,6 +36,7 @@ class RewardInputs:
     foot_contact: np.ndarray  # (N, 4) bool
     step_length: np.ndarray  # (N, 4) forward distance covered by a foot's swing that ended this step, else 0, m
     swing_time: np.ndarray  # (N, 4) duration of a foot's swing that ended this step, else 0, s
+    air_time: np.ndarray  # (N, 4) how long each foot has been in the air so far (0 in contact), s
 
 
 Kind = Literal["reward", "penalty"]
@@ -172,8 +173,16 @@ def foot_clearance(s: RewardInputs, p: "RewardParams") -> np.ndarray:
 
 @term("reward")
 def feet_air_time(s: RewardInputs, p: "RewardParams") -> np.ndarray:
-    """legged_gym's stepping reward: at each touchdown, swing duration minus the target (may be negative)."""
-    return np.sum(np.where(s.swing_time > 0, s.swing_time - p.air_time_target, 0.0), axis=1)
+    """legged_gym's stepping reward: at each touchdown, swing duration (credited up to `air_time_max`)
+    minus the target (may be negative)."""
+    credited = np.minimum(s.swing_time, p.air_time_max) - p.air_time_target
+    return np.sum(np.where(s.swing_time > 0, credited, 0.0), axis=1)
+
+
+@term("penalty")
+def long_swing(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+    """Feet held in the air longer than `air_time_max` (three-legged gaits): seconds beyond it, summed."""
+    return np.sum(np.maximum(s.air_time - p.air_time_max, 0.0), axis=1)
 
 
 @term("penalty")

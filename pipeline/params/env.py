@@ -94,6 +94,8 @@ class RewardParams(StrictModel):
     """foot_clearance term: swing height below which a moving foot is penalized, m."""
     air_time_target: float = Field(0.25, gt=0.0)
     """feet_air_time term: swing duration that earns nothing; longer swings earn, shorter ones cost, s."""
+    air_time_max: float = Field(0.5, gt=0.0)
+    """feet_air_time credits swings up to this long; long_swing penalizes feet in the air longer, s."""
 
     @model_validator(mode="after")
     def _weights_are_known_and_nonnegative(self) -> Self:
