@@ -19,7 +19,7 @@ stages:
       - reports/terrain:
           cache: false
   teacher:
-    cmd: quadrl teacher --params params.yaml --terrain data/terrain --out data/teacher --checkpoints data/checkpoints/teacher --log reports/teacher/training.csv
+    cmd: quadrl teacher --params params.yaml --terrain data/terrain --out data/teacher --checkpoints data/checkpoints/teacher --log reports/teacher/training.csv --metrics reports/teacher/metrics.json --no-progress
     deps:
       - data/terrain
       - stages/teacher.py
@@ -27,6 +27,7 @@ stages:
       - pipeline/params
       - pipeline/env
       - pipeline/teacher
+      - pipeline/evaluation
       - pipeline/robot.py
       - pipeline/scene.py
       - pipeline/terrain
@@ -40,6 +41,9 @@ stages:
       - data/teacher
       - data/checkpoints/teacher:
           persist: true
+          cache: false
+    metrics:
+      - reports/teacher/metrics.json:
           cache: false
     plots:
       - reports/teacher/training.csv:

@@ -5,10 +5,21 @@ terrain:
   eval_seed: 1
 env:
   num_envs: 64
+  reward:
+    set: seed000
+    # The seed document's J alone has no positive term but speed, and the robot learns to fall at once
+    # (measured: 100 % falls, 62-step episodes after 0.3 M steps). These extra terms, each documented in
+    # pipeline/env/rewards.py, make standing worth something and stepping on all four feet pay.
+    weights:
+      alive: 0.25
+      feet_air_time: 0.5
+      long_swing: 1.0
+      orientation: 0.5
 teacher:
   seed: 0
-  total_timesteps: 6000000
+  total_timesteps: 7000000
   ppo:
-    learning_rate: 0.0005
-    schedule: adaptive
+    learning_rate: 0.0003
+    # `adaptive` (the seed's rule) drove the rate to its 1e-5 floor within minutes here; see reports.
+    schedule: fixed
     ent_coef: 0.01

@@ -356,12 +356,14 @@ def test_adaptive_curriculum_promotes_demotes_and_clips():
     curriculum = Curriculum(CurriculumParams(promote_distance=10.0, demote_distance=2.0), 12)
     curriculum.levels[:] = [0, 1, 2, 3] * 3
     distances = np.array([10.0] * 4 + [1.99] * 4 + [2.0, 5.0, 9.99, 9.99])
-    curriculum.update(np.arange(12), distances)
+    curriculum.update(np.arange(12), distances, np.zeros(12, dtype=bool))
     assert curriculum.levels.tolist() == [1, 2, 3, 3] + [0, 0, 1, 2] + [0, 1, 2, 3]
-    curriculum.update(np.array([3, 4]), np.array([0.0, 50.0]))  # only the named robots move
+    curriculum.update(np.array([3, 4]), np.array([0.0, 50.0]), np.zeros(2, dtype=bool))  # only these move
     assert curriculum.levels.tolist() == [1, 2, 3, 2] + [1, 0, 1, 2] + [0, 1, 2, 3]
     distribution = curriculum.distribution()
     assert distribution.tolist() == [2 / 12, 4 / 12, 4 / 12, 2 / 12]
+    curriculum.update(np.array([0, 1]), np.array([50.0, 50.0]), np.array([True, False]))  # a fall never promotes
+    assert curriculum.levels[:2].tolist() == [1, 3]
 
 
 def test_adaptive_initial_levels_are_uniform_up_to_initial_level():
@@ -376,7 +378,7 @@ def test_fixed_curriculum_pins_every_robot():
     curriculum = Curriculum(CurriculumParams(mode="fixed", level="steep_slopes"), 5)
     curriculum.initial_levels([np.random.default_rng(i) for i in range(5)])
     assert curriculum.levels.tolist() == [2] * 5
-    curriculum.update(np.arange(5), np.array([0.0, 1.0, 20.0, 100.0, -5.0]))
+    curriculum.update(np.arange(5), np.array([0.0, 1.0, 20.0, 100.0, -5.0]), np.zeros(5, dtype=bool))
     assert curriculum.levels.tolist() == [2] * 5
 
 
@@ -386,7 +388,7 @@ def test_staged_curriculum_follows_total_steps():
     assert curriculum.levels.tolist() == [0, 0]
     for total, level in [(99, 0), (100, 1), (199, 1), (200, 2), (299, 2), (300, 3), (10**7, 3)]:
         curriculum.total_steps = total
-        curriculum.update(np.array([1]), np.array([0.0]))
+        curriculum.update(np.array([1]), np.array([0.0]), np.array([False]))
         assert curriculum.levels[1] == level
     assert curriculum.levels[0] == 0  # robot 0's episode has not ended
 

@@ -307,5 +307,5 @@ class LocomotionCore:
                     "level": LEVEL_NAMES[self.model_levels[i]],
                 }
             )
-        self.curriculum.update(ids, distance)
+        self.curriculum.update(ids, distance, np.asarray(fell, dtype=bool))
         return summaries

@@ -29,10 +29,11 @@ class Curriculum:
         """The level of the staged schedule at the current total step count."""
         return int(np.searchsorted(self.params.stage_steps, self.total_steps, side="right"))
 
-    def update(self, ids: np.ndarray, distances: np.ndarray) -> None:
-        """Move robots `ids`, whose episodes just ended after walking `distances` metres forward."""
+    def update(self, ids: np.ndarray, distances: np.ndarray, fell: np.ndarray) -> None:
+        """Move robots `ids`, whose episodes just ended after walking `distances` metres forward (`fell`:
+        the episode ended in a fall; a fall is never promoted)."""
         if self.params.mode == "adaptive":
-            step = (distances >= self.params.promote_distance).astype(np.intp)
+            step = ((distances >= self.params.promote_distance) & ~fell).astype(np.intp)
             step -= distances < self.params.demote_distance
             self.levels[ids] = np.clip(self.levels[ids] + step, 0, len(LEVEL_NAMES) - 1)
         elif self.params.mode == "staged":

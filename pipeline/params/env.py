@@ -17,8 +17,9 @@ class ActionParams(StrictModel):
     mode: Literal["pd", "torque"] = "pd"
     """`pd`: joint position targets = home pose + scale x action, tracked by PD gains (default).
     `torque`: action x each joint's torque limit, applied directly (the seed documents' setting)."""
-    scale: float = Field(0.25, gt=0.0, le=2.0)
-    """PD mode: joint target offset per unit action, rad."""
+    scale: float = Field(0.5, gt=0.0, le=2.0)
+    """PD mode: joint target offset per unit action, rad. Actions are clipped to [-1, 1], so this is the
+    largest offset from the home pose (0.25 rad was measured too small to lift the feet for stepping)."""
     kp: float = Field(30.0, gt=0.0)
     """PD mode: proportional gain, N*m/rad."""
     kd: float = Field(0.8, gt=0.0)
@@ -145,7 +146,7 @@ class CurriculumParams(StrictModel):
     initial_level: LevelName = "flat"
     """Highest level robots start on in `adaptive` mode (each starts uniformly at or below it)."""
     promote_distance: float = Field(12.0, gt=0.0)
-    """Adaptive: move up a level after an episode that walked at least this far forward, m."""
+    """Adaptive: move up a level after an episode that walked at least this far forward without falling, m."""
     demote_distance: float = Field(3.0, ge=0.0)
     """Adaptive: move down a level after an episode that walked less than this, m."""
     stage_steps: tuple[int, int, int] = (500_000, 1_000_000, 1_500_000)
@@ -194,7 +195,7 @@ class RandomizationParams(StrictModel):
 class EnvParams(StrictModel):
     """The batched Go2 terrain task."""
 
-    num_envs: int = Field(32, ge=1, le=4096)
+    num_envs: int = Field(64, ge=1, le=4096)
     """Robots simulated together."""
     num_threads: int = Field(2, ge=1, le=64)
     """Threads that step the MuJoCo simulations (results do not depend on it)."""

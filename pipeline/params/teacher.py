@@ -29,7 +29,7 @@ class PPOParams(StrictModel):
     """Entropy coefficient c2."""
     n_epochs: int = Field(4, ge=1)
     """Adam epochs per rollout."""
-    n_steps: int = Field(48, ge=2)
+    n_steps: int = Field(32, ge=2)
     """Rollout length per robot, control steps."""
     num_minibatches: int = Field(4, ge=1)
     """Minibatches per epoch (minibatch size = num_envs x n_steps / this)."""
