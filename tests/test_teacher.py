@@ -137,3 +137,47 @@ def test_bad_minibatch_count_is_a_clear_error(tiny_terrain: Path, tmp_path: Path
     bad = validate_params({**TINY_TEACHER, "teacher": {**TINY_TEACHER["teacher"], "ppo": {"n_steps": 15, "num_minibatches": 7}}})
     with pytest.raises(ValueError, match=r"teacher.ppo.num_minibatches \(7\) must divide num_envs x n_steps \(60\)"):
         train_teacher(bad, tiny_terrain, _outputs(tmp_path), show_progress=False)
+
+
+def test_a_killed_run_resumes_from_its_last_checkpoint(tiny_terrain: Path, tmp_path: Path, monkeypatch):
+    from pipeline.teacher import monitor as monitor_module
+
+    params = validate_params(TINY_TEACHER)
+    original = monitor_module.TrainingMonitor._finish_iteration
+
+    def killed_at_iteration_3(self):
+        original(self)
+        if self.iteration == 3:
+            raise KeyboardInterrupt  # the process dies after the checkpoint of iteration 2 or 3
+
+    monkeypatch.setattr(monitor_module.TrainingMonitor, "_finish_iteration", killed_at_iteration_3)
+    with pytest.raises(KeyboardInterrupt):
+        train_teacher(params, tiny_terrain, _outputs(tmp_path), show_progress=False)
+    assert not (tmp_path / "model" / "model.zip").exists()
+    saved = json.loads((tmp_path / "checkpoints" / "state.json").read_text())["timesteps"]
+    monkeypatch.setattr(monitor_module.TrainingMonitor, "_finish_iteration", original)
+    manifest = train_teacher(params, tiny_terrain, _outputs(tmp_path), show_progress=False)
+    assert manifest["resumed_from"] == saved and manifest["timesteps"] >= 256
+    iterations = [row["iteration"] for row in read_log(tmp_path / "training.csv")]
+    assert iterations == list(range(1, len(iterations) + 1))
+
+
+def test_nan_in_observations_stops_with_the_element_named(tiny_terrain: Path, tmp_path: Path, monkeypatch):
+    from pipeline.env.core import LocomotionCore
+
+    params = validate_params(TINY_TEACHER)
+    original = LocomotionCore._observe
+    calls = {"n": 0}
+
+    def poisoned(self, m, ids):
+        obs = original(self, m, ids)
+        calls["n"] += 1
+        if calls["n"] > 40:  # after the first checkpoints
+            obs[:, self.layout.slices["privileged.base_height"].start] = np.nan
+        return obs
+
+    monkeypatch.setattr(LocomotionCore, "_observe", poisoned)
+    with pytest.raises(TrainingDivergedError, match=r"an observation is nan .*privileged\.base_height\[0\]"):
+        train_teacher(params, tiny_terrain, _outputs(tmp_path), show_progress=False)
+    assert (tmp_path / "checkpoints" / "state.json").is_file(), "the last good checkpoint is kept"
+    assert not (tmp_path / "model" / "model.zip").exists()
