@@ -49,6 +49,62 @@ stages:
       - reports/teacher/training.csv:
           cache: false
           x: timesteps
+  rollouts:
+    cmd: quadrl rollouts --params params.yaml --teacher data/teacher --terrain data/terrain --out data/rollouts
+    deps:
+      - data/teacher
+      - data/terrain
+      - stages/rollouts.py
+      - stages/common.py
+      - pipeline/params
+      - pipeline/env
+      - pipeline/student
+      - pipeline/evaluation
+      - pipeline/teacher
+      - pipeline/robot.py
+      - pipeline/scene.py
+      - pipeline/terrain
+      - pipeline/files.py
+      - pipeline/hashing.py
+      - assets/go2.xml
+    params:
+      - env
+      - rollouts
+    outs:
+      - data/rollouts
+  student:
+    cmd: quadrl student --params params.yaml --rollouts data/rollouts --teacher data/teacher --terrain data/terrain --out data/student --log reports/student/training.csv --metrics reports/student/metrics.json
+    deps:
+      - data/rollouts
+      - data/teacher
+      - data/terrain
+      - stages/student.py
+      - stages/common.py
+      - pipeline/params
+      - pipeline/env
+      - pipeline/student
+      - pipeline/evaluation
+      - pipeline/teacher
+      - pipeline/robot.py
+      - pipeline/scene.py
+      - pipeline/terrain
+      - pipeline/files.py
+      - pipeline/hashing.py
+      - assets/go2.xml
+    params:
+      - env
+      - rollouts
+      - student
+      - teacher.eval_episodes
+    outs:
+      - data/student
+    metrics:
+      - reports/student/metrics.json:
+          cache: false
+    plots:
+      - reports/student/training.csv:
+          cache: false
+          x: epoch
 
 plots:
   - teacher_return:
@@ -66,6 +122,11 @@ plots:
       x: timesteps
       y:
         reports/teacher/training.csv: [level_flat, level_gentle_slopes, level_steep_slopes, level_hills_rough]
+  - student_losses:
+      title: Student action MSE to the teacher (train and held-out streams)
+      x: epoch
+      y:
+        reports/student/training.csv: [train_action_mse, validation_action_mse]
   - teacher_optimization:
       title: Teacher learning rate, approx KL, explained variance
       x: timesteps

@@ -4,6 +4,8 @@ import typer
 
 from stages.bench import bench
 from stages.params_tool import params
+from stages.rollouts import rollouts
+from stages.student import student
 from stages.teacher import teacher
 from stages.terrain import terrain
 
@@ -16,6 +18,8 @@ app = typer.Typer(
 )
 app.command(help="Generate the curriculum terrains (stage `terrain`).")(terrain)
 app.command(help="Train the PPO teacher with privileged observations (stage `teacher`).")(teacher)
+app.command(help="Record the teacher on every level (stage `rollouts`).")(rollouts)
+app.command(help="Train the proprioceptive student by BC and DAgger (stage `student`).")(student)
 app.command(help="Print the validated, fully defaulted parameters.")(params)
 app.command(help="Benchmark simulation and PPO throughput (a tool, not a stage).")(bench)
 

@@ -18,6 +18,11 @@ TINY_PARAMS = {
         "ppo": {"n_steps": 16, "num_minibatches": 2},
         "policy": {"actor_hidden": [16], "critic_hidden": [16]},
     },
+    "rollouts": {"num_envs": 2, "steps_per_level": 12},
+    "student": {
+        "history_steps": 6, "encoder_channels": 8, "head_hidden": [16], "batch_size": 32, "bc_epochs": 2,
+        "dagger_rounds": 1, "dagger_steps_per_level": 6, "dagger_epochs": 1,
+    },
 }
 """Every stage in seconds: small terrains, 4 robots, 0.4 s episodes, 256 teacher steps."""
 

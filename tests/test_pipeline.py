@@ -53,6 +53,10 @@ def test_dvc_repro_runs_then_is_up_to_date(repo_copy: Path):
     assert (repo_copy / "reports" / "teacher" / "training.csv").is_file()
     metrics = json.loads((repo_copy / "reports" / "teacher" / "metrics.json").read_text())
     assert set(metrics["levels"]) == {"flat", "gentle_slopes", "steep_slopes", "hills_rough"}
+    assert (repo_copy / "data" / "rollouts" / "manifest.json").is_file()
+    assert (repo_copy / "data" / "student" / "student_script.pt").is_file()
+    student = json.loads((repo_copy / "reports" / "student" / "metrics.json").read_text())
+    assert set(student["student_vs_teacher"]) == set(metrics["levels"])
     second = _run(["dvc", "repro"], repo_copy)
     assert "didn't change, skipping" in second
     assert "Running stage" not in second

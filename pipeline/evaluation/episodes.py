@@ -22,8 +22,11 @@ def run_episodes(
     env.seed(seed)
     obs = env.reset()
     summaries: list[dict | None] = [None] * episodes
+    reset = getattr(policy, "reset", None)  # stateful policies (the student's history) forget ended episodes
     while any(summary is None for summary in summaries):
         obs, _, done, infos = env.step(policy(obs))
+        if reset is not None:
+            reset(np.flatnonzero(done))
         for i in np.flatnonzero(done):
             if summaries[i] is None:
                 summaries[i] = infos[i]["episode"]

@@ -11,6 +11,7 @@ from pydantic import Field, ValidationError
 
 from pipeline.params.base import StrictModel
 from pipeline.params.env import EnvParams
+from pipeline.params.student import RolloutsParams, StudentParams
 from pipeline.params.teacher import TeacherParams
 from pipeline.params.terrain import LEVEL_NAMES, LevelParams, TerrainParams
 
@@ -30,6 +31,10 @@ class Params(StrictModel):
     """The simulated task, shared by the stages that train and evaluate."""
     teacher: TeacherParams = Field(default_factory=TeacherParams)
     """Stage `teacher`: PPO with privileged observations."""
+    rollouts: RolloutsParams = Field(default_factory=RolloutsParams)
+    """Stage `rollouts`: teacher demonstrations on every level."""
+    student: StudentParams = Field(default_factory=StudentParams)
+    """Stage `student`: proprioceptive student by behaviour cloning and DAgger."""
 
 
 def _dotted(location: tuple) -> str:

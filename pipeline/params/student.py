@@ -1,0 +1,52 @@
+"""Parameters of the `rollouts` and `student` stages."""
+
+from typing import Literal
+
+from pydantic import Field
+
+from pipeline.params.base import StrictModel
+
+
+class RolloutsParams(StrictModel):
+    """Teacher rollouts on every curriculum level (stage `rollouts`)."""
+
+    seed: int = Field(0, ge=0)
+    """Seed of the robots' random streams."""
+    num_envs: int = Field(32, ge=1)
+    """Robots per level."""
+    steps_per_level: int = Field(250, ge=1)
+    """Control steps each robot runs on each level (dataset size = 4 x num_envs x this)."""
+    deterministic: bool = True
+    """Record the teacher's mean action (True) or a sample with its exploration noise (False)."""
+
+
+class StudentParams(StrictModel):
+    """Proprioceptive student trained by behaviour cloning and DAgger (stage `student`)."""
+
+    seed: int = Field(0, ge=0)
+    """Seed of the network initialization, minibatch order and DAgger robots."""
+    history_steps: int = Field(50, ge=1)
+    """Proprioceptive history the student sees, control steps (50 = 1 s at 50 Hz)."""
+    imu: bool = True
+    """Include the IMU (gravity direction, gyro) in the student's input; False = joint encoders and
+    previous actions only (the seed document's strict setting)."""
+    encoder: Literal["tcn", "gru"] = "tcn"
+    """Temporal encoder: 1-D temporal convolutions (Lee et al. 2020) or a GRU."""
+    encoder_channels: int = Field(64, ge=1)
+    """Channels of the temporal convolutions / hidden size of the GRU."""
+    head_hidden: tuple[int, ...] = (256, 128)
+    """Hidden widths of the MLP head that outputs the action."""
+    learning_rate: float = Field(1e-3, gt=0.0)
+    """Adam learning rate."""
+    batch_size: int = Field(512, ge=1)
+    """Minibatch size."""
+    bc_epochs: int = Field(20, ge=1)
+    """Epochs of behaviour cloning on the teacher rollouts."""
+    dagger_rounds: int = Field(3, ge=0)
+    """DAgger rounds after cloning (0 = behaviour cloning only)."""
+    dagger_steps_per_level: int = Field(250, ge=1)
+    """Control steps per robot per level the student drives in each DAgger round."""
+    dagger_epochs: int = Field(8, ge=1)
+    """Epochs on the aggregated data after each DAgger round."""
+    aux_weight: float = Field(0.0, ge=0.0)
+    """Weight of the auxiliary loss regressing the privileged observation from the history (0 = off)."""

@@ -1,0 +1,1 @@
+"""The proprioceptive student: teacher rollouts, history windows, the network, BC and DAgger training."""

@@ -1,0 +1,82 @@
+"""Driving robots on a pinned level and recording what the student needs: teacher rollouts and DAgger data."""
+
+from collections.abc import Callable
+
+import numpy as np
+
+from pipeline.env.observations import ObservationLayout
+from pipeline.env.vec_env import Go2VecEnv
+from pipeline.evaluation.episodes import pinned_env_params
+from pipeline.evaluation.policies import Policy
+from pipeline.params import LEVEL_NAMES
+from pipeline.params.env import EnvParams
+from pipeline.student.dataset import Rollouts
+from pipeline.terrain.store import TerrainSet
+
+Driver = Callable[[np.ndarray, np.ndarray], np.ndarray]
+"""(proprio (N, P), done flags of the previous step (N,)) -> actions (N, 12)."""
+
+
+def proprio_features(layout: ObservationLayout, imu: bool) -> np.ndarray:
+    """Indices, within the `proprio` group, of what the student sees (encoders + previous action [+ IMU])."""
+    start = layout.group_slice("proprio").start
+    keep = ["joint_pos", "joint_vel", "last_action"] + (["imu_gravity", "imu_gyro"] if imu else [])
+    missing = [name for name in keep if f"proprio.{name}" not in layout.slices]
+    if missing:
+        raise ValueError(f"the environment's proprio group lacks {missing} (set env.observation.imu_in_proprio: true)")
+    return np.concatenate([np.arange(layout.slices[f"proprio.{n}"].start, layout.slices[f"proprio.{n}"].stop) - start
+                           for n in keep])
+
+
+def collect(
+    env_params: EnvParams, terrains: TerrainSet, level: str, num_envs: int, steps: int, seed: int,
+    teacher: Policy, driver: Driver | None = None,
+) -> Rollouts:
+    """`steps` control steps of `num_envs` robots on `level`, labelled with the teacher's actions.
+
+    The teacher drives when `driver` is None (behaviour-cloning data); otherwise `driver` (the student)
+    drives and the teacher only labels the states it visits (DAgger data).
+    """
+    env = Go2VecEnv(pinned_env_params(env_params, level, num_envs), terrains, seed=seed)
+    layout = env.layout
+    proprio_slice, privileged_slice = layout.group_slice("proprio"), layout.group_slice("privileged")
+    env.seed(seed)
+    obs = env.reset()
+    shape = (steps, num_envs)
+    record = {
+        "proprio": np.empty(shape + (proprio_slice.stop - proprio_slice.start,), np.float32),
+        "privileged": np.empty(shape + (privileged_slice.stop - privileged_slice.start,), np.float32),
+        "action": np.empty(shape + (12,), np.float32),
+        "reward": np.empty(shape, np.float32),
+        "done": np.empty(shape, bool),
+        "terminated": np.empty(shape, bool),
+        "episode": np.empty(shape, np.int32),
+    }
+    episode = np.arange(num_envs, dtype=np.int32)
+    next_episode = num_envs
+    done = np.ones(num_envs, dtype=bool)
+    for t in range(steps):
+        label = np.clip(teacher(obs), -1.0, 1.0)
+        proprio = obs[:, proprio_slice]
+        action = label if driver is None else driver(proprio, done)
+        record["proprio"][t], record["privileged"][t] = proprio, obs[:, privileged_slice]
+        record["action"][t], record["episode"][t] = label, episode
+        obs, reward, done, infos = env.step(action)
+        record["reward"][t], record["done"][t] = reward, done
+        record["terminated"][t] = done & ~np.array([info.get("TimeLimit.truncated", False) for info in infos])
+        ended = np.flatnonzero(done)
+        episode[ended] = next_episode + np.arange(len(ended))
+        next_episode += len(ended)
+    return Rollouts(**record, level=np.full(num_envs, LEVEL_NAMES.index(level), np.int8))
+
+
+def collect_all_levels(
+    env_params: EnvParams, terrains: TerrainSet, num_envs: int, steps: int, seed: int, teacher: Policy,
+    driver_factory: Callable[[], Driver] | None = None,
+) -> Rollouts:
+    """`collect` on every level, streams side by side."""
+    parts = []
+    for index, level in enumerate(LEVEL_NAMES):
+        driver = driver_factory() if driver_factory is not None else None
+        parts.append(collect(env_params, terrains, level, num_envs, steps, seed + 1000 * index, teacher, driver))
+    return Rollouts.concatenate(parts)

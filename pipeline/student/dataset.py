@@ -1,0 +1,132 @@
+"""Teacher rollouts on disk: one documented format, a manifest, and a validating reader.
+
+Layout of a rollouts folder:
+  manifest.json     schema version, array shapes/dtypes/hashes, observation layout, params and teacher hashes
+  <name>.npy        one array per field, time-major (T, R, ...): T control steps of R robot streams
+
+Fields: proprio (T, R, P) float32 as the robot's sensors give it (with noise), privileged (T, R, Q) float32,
+action (T, R, 12) float32 the teacher's action (the label), reward (T, R) float32, done / terminated
+(T, R) bool (the episode ended after this step), level (R,) int8 (one level per stream), episode (T, R)
+int32 (ids unique within the dataset).
+"""
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.files import atomic_path, atomic_write_text, sha256_of
+
+SCHEMA_VERSION = 1
+MANIFEST_FILE = "manifest.json"
+FIELDS = {
+    "proprio": np.float32,
+    "privileged": np.float32,
+    "action": np.float32,
+    "reward": np.float32,
+    "done": np.bool_,
+    "terminated": np.bool_,
+    "level": np.int8,
+    "episode": np.int32,
+}
+
+
+class DatasetError(ValueError):
+    """A rollouts folder that is missing, truncated, corrupted or does not match what the reader expects."""
+
+
+@dataclass
+class Rollouts:
+    """Robot streams of (proprio, privileged, teacher action, ...), time-major."""
+
+    proprio: np.ndarray
+    privileged: np.ndarray
+    action: np.ndarray
+    reward: np.ndarray
+    done: np.ndarray
+    terminated: np.ndarray
+    level: np.ndarray
+    episode: np.ndarray
+
+    def __post_init__(self) -> None:
+        steps, robots = self.reward.shape
+        for name in FIELDS:
+            array = getattr(self, name)
+            expected = (robots,) if name == "level" else (steps, robots)
+            if array.shape[: len(expected)] != expected:
+                raise DatasetError(f"field {name!r} has shape {array.shape}, expected to start with {expected}")
+
+    @property
+    def num_samples(self) -> int:
+        return self.reward.size
+
+    @staticmethod
+    def concatenate(parts: list["Rollouts"]) -> "Rollouts":
+        """Streams side by side (all parts must have the same number of steps) with episode ids kept unique."""
+        offset, episodes = 0, []
+        for part in parts:
+            episodes.append(part.episode + offset)
+            offset += int(part.episode.max()) + 1
+        merged = {name: np.concatenate([getattr(p, name) for p in parts], axis=0 if name == "level" else 1)
+                  for name in FIELDS if name != "episode"}
+        return Rollouts(**merged, episode=np.concatenate(episodes, axis=1))
+
+
+def save_rollouts(folder: Path, rollouts: Rollouts, metadata: dict) -> dict:
+    """Write every field, then the manifest (so an interrupted write has no manifest)."""
+    folder = Path(folder)
+    arrays = {}
+    for name, dtype in FIELDS.items():
+        array = np.ascontiguousarray(getattr(rollouts, name), dtype=dtype)
+        with atomic_path(folder / f"{name}.npy") as temporary:
+            np.save(temporary, array, allow_pickle=False)
+        arrays[name] = {"file": f"{name}.npy", "shape": list(array.shape), "dtype": str(array.dtype),
+                        "sha256": sha256_of(folder / f"{name}.npy")}
+    manifest = {"schema_version": SCHEMA_VERSION, "arrays": arrays, **metadata}
+    atomic_write_text(folder / MANIFEST_FILE, json.dumps(manifest, indent=2) + "\n")
+    return manifest
+
+
+def read_manifest(folder: Path) -> dict:
+    path = Path(folder) / MANIFEST_FILE
+    if not path.is_file():
+        raise DatasetError(f"{path}: rollouts manifest not found (run `quadrl rollouts` first)")
+    try:
+        manifest = json.loads(path.read_text())
+    except json.JSONDecodeError as error:
+        raise DatasetError(f"{path}: not valid JSON ({error})") from None
+    if manifest.get("schema_version") != SCHEMA_VERSION:
+        raise DatasetError(
+            f"{path}: schema_version {manifest.get('schema_version')!r}, this code reads version {SCHEMA_VERSION}"
+        )
+    return manifest
+
+
+def load_rollouts(folder: Path, expected_layout: list[dict] | None = None) -> tuple[Rollouts, dict]:
+    """Read and check a rollouts folder: manifest, every file's size, shape, dtype and hash, the layout."""
+    folder = Path(folder)
+    manifest = read_manifest(folder)
+    if expected_layout is not None and manifest.get("observation_layout") != expected_layout:
+        raise DatasetError(
+            f"{folder / MANIFEST_FILE}: observation layout differs from this configuration's "
+            "(the rollouts were collected with other observation settings; rerun `quadrl rollouts`)"
+        )
+    arrays = {}
+    for name in FIELDS:
+        entry = manifest["arrays"].get(name)
+        path = folder / f"{name}.npy"
+        if entry is None or not path.is_file():
+            raise DatasetError(f"{path}: field {name!r} is missing")
+        try:
+            array = np.load(path, allow_pickle=False)
+        except (ValueError, EOFError, OSError) as error:
+            raise DatasetError(f"{path}: unreadable or truncated ({error})") from None
+        if list(array.shape) != entry["shape"] or str(array.dtype) != entry["dtype"]:
+            raise DatasetError(
+                f"{path}: shape {list(array.shape)} {array.dtype}, manifest says {entry['shape']} {entry['dtype']}"
+            )
+        if sha256_of(path) != entry["sha256"]:
+            raise DatasetError(f"{path}: contents do not match the hash in {MANIFEST_FILE} (corrupted)")
+        arrays[name] = array
+    return Rollouts(**arrays), manifest

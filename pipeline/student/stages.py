@@ -1,0 +1,138 @@
+"""The work of the `rollouts` and `student` stages."""
+
+import csv
+import io
+import json
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from pipeline.env.observations import ObservationLayout
+from pipeline.evaluation.episodes import evaluate_levels
+from pipeline.evaluation.policies import TeacherPolicy
+from pipeline.files import atomic_path, atomic_write_text, sha256_of
+from pipeline.hashing import config_hash
+from pipeline.params import Params
+from pipeline.student.collect import collect_all_levels, proprio_features
+from pipeline.student.dataset import DatasetError, load_rollouts, save_rollouts
+from pipeline.student.network import StudentNetwork
+from pipeline.student.train import Dataset, StudentDriver, StudentTrainer, build_network
+from pipeline.teacher.checkpoints import MODEL_FILE
+from pipeline.teacher.train import teacher_env_params
+from pipeline.terrain.store import load_terrains
+
+EVAL_SEED = 20_000
+
+
+def teacher_model_hash(teacher_dir: Path) -> str:
+    return sha256_of(Path(teacher_dir) / MODEL_FILE)[:16]
+
+
+def run_rollouts(params: Params, teacher_dir: Path, terrain_dir: Path, out: Path) -> dict:
+    """Record the teacher on every level of the training terrains; return the manifest."""
+    torch.set_num_threads(1)
+    settings = params.rollouts
+    env_params = teacher_env_params(params)
+    teacher = TeacherPolicy(teacher_dir, deterministic=settings.deterministic)
+    rollouts = collect_all_levels(
+        env_params, load_terrains(terrain_dir, "train"), settings.num_envs, settings.steps_per_level,
+        settings.seed, teacher,
+    )
+    metadata = {
+        "observation_layout": ObservationLayout(env_params.observation).as_dict(),
+        "params_hash": config_hash(env=env_params, rollouts=settings),
+        "teacher_model_hash": teacher_model_hash(teacher_dir),
+        "samples": rollouts.num_samples,
+        "fall_rate_per_step": float(rollouts.terminated.mean()),
+    }
+    return save_rollouts(out, rollouts, metadata)
+
+
+@dataclass(frozen=True)
+class StudentOutputs:
+    model_dir: Path
+    """student.pt (weights + config), student_script.pt (TorchScript), normalization.json."""
+    log_csv: Path
+    metrics: Path
+
+
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=list(rows[0]))
+    writer.writeheader()
+    writer.writerows(rows)
+    atomic_write_text(path, buffer.getvalue())
+
+
+def export_student(network: StudentNetwork, history: int, input_dim: int, folder: Path, config: dict) -> None:
+    """Weights with their configuration, and a TorchScript module that runs without this package."""
+    folder.mkdir(parents=True, exist_ok=True)
+    with atomic_path(folder / "student.pt") as temporary:
+        torch.save({"state_dict": network.state_dict(), "config": config}, temporary)
+    with warnings.catch_warnings():  # the GRU's shape checks are traced as constants; the test checks batches
+        warnings.simplefilter("ignore", torch.jit.TracerWarning)
+        scripted = torch.jit.trace(network.eval(), torch.zeros(2, history, input_dim))
+    with atomic_path(folder / "student_script.pt") as temporary:
+        scripted.save(str(temporary))
+    stats = {"mean": network.mean.tolist(), "std": network.std.tolist(), "history_steps": history}
+    atomic_write_text(folder / "normalization.json", json.dumps(stats) + "\n")
+
+
+def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_dir: Path, outputs: StudentOutputs) -> dict:
+    """Behaviour cloning, DAgger, export, and the per-level comparison with the teacher."""
+    torch.set_num_threads(1)
+    settings = params.student
+    env_params = teacher_env_params(params)
+    layout = ObservationLayout(env_params.observation)
+    bc_data, manifest = load_rollouts(rollouts_dir, expected_layout=layout.as_dict())
+    if manifest["teacher_model_hash"] != teacher_model_hash(teacher_dir):
+        raise DatasetError(
+            f"{rollouts_dir}: recorded with another teacher (model hash {manifest['teacher_model_hash']}, "
+            f"current {teacher_model_hash(teacher_dir)}); rerun `quadrl rollouts`"
+        )
+    teacher = TeacherPolicy(teacher_dir, deterministic=True)
+    features = proprio_features(layout, settings.imu)
+    network = build_network(settings, bc_data, features)
+    privileged = bc_data.privileged.reshape(-1, bc_data.privileged.shape[-1])
+    trainer = StudentTrainer(network, settings, features, (privileged.mean(0), privileged.std(0) + 1e-3))
+    dataset = Dataset()
+    dataset.add(bc_data)
+    trainer.fit(dataset, settings.bc_epochs, "bc")
+    train_terrains = load_terrains(terrain_dir, "train")
+    proprio_slice = layout.group_slice("proprio")
+
+    def driver() -> StudentDriver:
+        return StudentDriver(network, features, settings.history_steps)
+
+    for round_index in range(1, settings.dagger_rounds + 1):
+        visited = collect_all_levels(
+            env_params, train_terrains, params.rollouts.num_envs, settings.dagger_steps_per_level,
+            settings.seed + 7919 * round_index, teacher, driver_factory=driver,
+        )
+        dataset.add(visited)
+        trainer.fit(dataset, settings.dagger_epochs, f"dagger_{round_index}")
+    config = {**settings.model_dump(mode="json"), "features": features.tolist(), "input_dim": len(features),
+              "privileged_dim": bc_data.privileged.shape[-1]}
+    export_student(network, settings.history_steps, len(features), outputs.model_dir, config)
+    _write_csv(outputs.log_csv, trainer.rows)
+    eval_terrains = load_terrains(terrain_dir, "eval")
+    episodes = params.teacher.eval_episodes
+    student_policy = StudentDriver(network, features, settings.history_steps, proprio_slice).policy()
+    results = {
+        "teacher": evaluate_levels(teacher, env_params, eval_terrains, episodes, EVAL_SEED),
+        "student": evaluate_levels(student_policy, env_params, eval_terrains, episodes, EVAL_SEED),
+    }
+    comparison = {}
+    for level in results["teacher"]:
+        t, s = results["teacher"][level], results["student"][level]
+        comparison[level] = {
+            "distance_ratio": s["distance"] / t["distance"] if t["distance"] > 0 else float("nan"),
+            "fall_rate_gap": s["fall_rate"] - t["fall_rate"],
+        }
+    metrics = {"levels": results, "student_vs_teacher": comparison, "dagger_rounds": settings.dagger_rounds,
+               "imu": settings.imu, "samples": int(sum(seg.num_samples for seg in dataset.segments))}
+    atomic_write_text(outputs.metrics, json.dumps(metrics, indent=2) + "\n")
+    return metrics

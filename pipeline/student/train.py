@@ -1,0 +1,148 @@
+"""Behaviour cloning on teacher rollouts, then DAgger rounds; per-epoch log rows."""
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+from torch import nn
+
+from pipeline.params.student import StudentParams
+from pipeline.student.dataset import Rollouts
+from pipeline.student.history import HistoryBuffer, history_windows
+from pipeline.student.network import StudentNetwork
+
+VALIDATION_EVERY = 10
+"""Every this-th robot stream is held out for validation."""
+
+
+class StudentDriver:
+    """The student acting in an environment: keeps each robot's history, resets it when an episode ends."""
+
+    def __init__(self, network: StudentNetwork, features: np.ndarray, history: int, proprio_slice: slice | None = None):
+        self.network, self.features, self.history = network.eval(), features, history
+        self.proprio_slice = proprio_slice
+        self.buffer: HistoryBuffer | None = None
+
+    def _proprio(self, obs: np.ndarray) -> np.ndarray:
+        return obs if self.proprio_slice is None else obs[:, self.proprio_slice]
+
+    def act(self, proprio: np.ndarray, done: np.ndarray) -> np.ndarray:
+        if self.buffer is None:
+            self.buffer = HistoryBuffer(len(proprio), self.history, len(self.features))
+        self.buffer.reset(np.flatnonzero(done))
+        windows = self.buffer.push(proprio[:, self.features])
+        with torch.no_grad():
+            return self.network(torch.as_tensor(windows)).numpy()
+
+    __call__ = act
+
+    def policy(self) -> "StudentEnvPolicy":
+        """This driver as a policy of full environment observations (for evaluation)."""
+        return StudentEnvPolicy(self)
+
+
+class StudentEnvPolicy:
+    """Full observations in, actions out; `reset(ids)` after episode ends (evaluation calls it)."""
+
+    def __init__(self, driver: StudentDriver) -> None:
+        self.driver = driver
+        self._done: np.ndarray | None = None
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        done = np.ones(len(obs), bool) if self._done is None else self._done
+        self._done = np.zeros(len(obs), bool)
+        return self.driver.act(self.driver._proprio(obs), done)
+
+    def reset(self, ids: np.ndarray) -> None:
+        self._done[ids] = True
+
+
+@dataclass
+class Dataset:
+    """Aggregated segments of rollouts and the index of every (segment, step, robot) sample."""
+
+    segments: list[Rollouts] = field(default_factory=list)
+
+    def add(self, segment: Rollouts) -> None:
+        self.segments.append(segment)
+
+    def samples(self, validation: bool) -> np.ndarray:
+        """(S, 3) rows (segment, step, robot) of the training or the held-out streams."""
+        rows = []
+        for k, segment in enumerate(self.segments):
+            steps, robots = segment.reward.shape
+            chosen = [r for r in range(robots) if (r % VALIDATION_EVERY == VALIDATION_EVERY - 1) == validation]
+            t, r = np.meshgrid(np.arange(steps), chosen, indexing="ij")
+            rows.append(np.stack([np.full(t.size, k), t.ravel(), r.ravel()], axis=1))
+        return np.concatenate(rows) if rows else np.zeros((0, 3), int)
+
+    def batch(self, rows: np.ndarray, features: np.ndarray, history: int):
+        """History windows, teacher actions and privileged targets of the sample rows."""
+        windows, actions, privileged = [], [], []
+        for k in np.unique(rows[:, 0]):
+            part = rows[rows[:, 0] == k]
+            segment = self.segments[k]
+            windows.append(history_windows(segment.proprio[..., features], segment.episode, part[:, 1], part[:, 2], history))
+            actions.append(segment.action[part[:, 1], part[:, 2]])
+            privileged.append(segment.privileged[part[:, 1], part[:, 2]])
+        return (torch.as_tensor(np.concatenate(windows)), torch.as_tensor(np.concatenate(actions)),
+                torch.as_tensor(np.concatenate(privileged)))
+
+
+def build_network(params: StudentParams, bc_data: Rollouts, features: np.ndarray) -> StudentNetwork:
+    """A fresh student whose input normalization comes from the behaviour-cloning data."""
+    proprio = bc_data.proprio[..., features].reshape(-1, len(features))
+    mean, std = proprio.mean(0), proprio.std(0) + 1e-3
+    torch.manual_seed(params.seed)
+    return StudentNetwork(
+        len(features), params.history_steps, params.encoder, params.encoder_channels, params.head_hidden,
+        bc_data.privileged.shape[-1], torch.as_tensor(mean), torch.as_tensor(std),
+    )
+
+
+class StudentTrainer:
+    """Adam on the MSE to the teacher's actions (+ aux_weight x MSE to the standardized privileged obs)."""
+
+    def __init__(self, network: StudentNetwork, params: StudentParams, features: np.ndarray, privileged_stats) -> None:
+        self.network, self.params, self.features = network, params, features
+        self.optimizer = torch.optim.Adam(network.parameters(), lr=params.learning_rate)
+        self.privileged_mean, self.privileged_std = (torch.as_tensor(s) for s in privileged_stats)
+        self.generator = np.random.default_rng(params.seed)
+        self.rows: list[dict] = []
+        self.start = time.perf_counter()
+
+    def _losses(self, dataset: Dataset, rows: np.ndarray) -> tuple[torch.Tensor, torch.Tensor]:
+        windows, actions, privileged = dataset.batch(rows, self.features, self.params.history_steps)
+        action_loss = nn.functional.mse_loss(self.network(windows), actions)
+        if self.params.aux_weight == 0:
+            return action_loss, torch.zeros(())
+        target = (privileged - self.privileged_mean) / self.privileged_std
+        return action_loss, nn.functional.mse_loss(self.network.auxiliary(windows), target)
+
+    def fit(self, dataset: Dataset, epochs: int, phase: str) -> None:
+        train_rows, validation_rows = dataset.samples(False), dataset.samples(True)
+        size = self.params.batch_size
+        for epoch in range(1, epochs + 1):
+            self.network.train()
+            order = self.generator.permutation(len(train_rows))
+            totals = []
+            for start in range(0, len(order), size):
+                action_loss, aux_loss = self._losses(dataset, train_rows[order[start:start + size]])
+                loss = action_loss + self.params.aux_weight * aux_loss
+                self.optimizer.zero_grad()
+                loss.backward()
+                self.optimizer.step()
+                totals.append((action_loss.item(), aux_loss.item()))
+            self.network.eval()
+            with torch.no_grad():
+                validation = [float(self._losses(dataset, validation_rows[s:s + 4096])[0])
+                              for s in range(0, len(validation_rows), 4096)]
+            mean_train = np.mean(totals, axis=0)
+            self.rows.append({
+                "phase": phase, "epoch": len(self.rows) + 1, "phase_epoch": epoch,
+                "samples": len(train_rows), "train_action_mse": float(mean_train[0]),
+                "train_aux_mse": float(mean_train[1]),
+                "validation_action_mse": float(np.mean(validation)) if validation else float("nan"),
+                "wall_time": round(time.perf_counter() - self.start, 2),
+            })

@@ -1,0 +1,35 @@
+"""`quadrl student`: train the proprioceptive student (behaviour cloning, then DAgger)."""
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from pipeline.student.dataset import DatasetError
+from pipeline.student.stages import StudentOutputs, run_student
+from pipeline.terrain.store import TerrainFileError
+from stages.common import ParamsOption, load_params_or_exit
+
+
+def student(
+    params: ParamsOption = Path("params.yaml"),
+    rollouts: Annotated[Path, typer.Option(help="Output folder of the rollouts stage.")] = Path("data/rollouts"),
+    teacher: Annotated[Path, typer.Option(help="Output folder of the teacher stage.")] = Path("data/teacher"),
+    terrain: Annotated[Path, typer.Option(help="Output folder of the terrain stage.")] = Path("data/terrain"),
+    out: Annotated[Path, typer.Option(help="Folder for the student model files.")] = Path("data/student"),
+    log: Annotated[Path, typer.Option(help="Per-epoch training log (CSV, DVC plots).")] = Path(
+        "reports/student/training.csv"
+    ),
+    metrics: Annotated[Path, typer.Option(help="Student vs teacher per level (DVC metrics).")] = Path(
+        "reports/student/metrics.json"
+    ),
+) -> None:
+    """Clone the teacher from its rollouts, run DAgger rounds, export, and compare with the teacher per level."""
+    loaded = load_params_or_exit(params)
+    try:
+        result = run_student(loaded, rollouts, teacher, terrain, StudentOutputs(out, log, metrics))
+    except (DatasetError, FileNotFoundError, TerrainFileError, ValueError) as error:
+        typer.echo(f"error: {error}", err=True)
+        raise typer.Exit(code=1) from None
+    for level, row in result["student_vs_teacher"].items():
+        typer.echo(f"  {level:<14} distance ratio {row['distance_ratio']:.2f}  fall-rate gap {row['fall_rate_gap']:+.2f}")

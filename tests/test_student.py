@@ -1,0 +1,155 @@
+"""Student: dataset format and validation, history windows across resets, network export, a tiny run."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from pipeline.params import validate_params
+from pipeline.params.student import StudentParams
+from pipeline.student.dataset import DatasetError, Rollouts, load_rollouts, save_rollouts
+from pipeline.student.history import HistoryBuffer, history_windows
+from pipeline.student.network import StudentNetwork
+from pipeline.student.stages import StudentOutputs, run_rollouts, run_student
+from pipeline.teacher.train import TeacherOutputs, train_teacher
+from pipeline.terrain.build import TerrainOutputs, build_terrains
+from tests.conftest import TINY_PARAMS
+
+
+def _fake_rollouts(steps: int = 7, robots: int = 3, seed: int = 0) -> Rollouts:
+    rng = np.random.default_rng(seed)
+    done = rng.random((steps, robots)) < 0.2
+    episode = np.zeros((steps, robots), np.int32)
+    next_id = robots
+    episode[0] = np.arange(robots)
+    for t in range(1, steps):
+        episode[t] = episode[t - 1]
+        for r in np.flatnonzero(done[t - 1]):
+            episode[t, r] = next_id
+            next_id += 1
+    return Rollouts(
+        proprio=rng.normal(size=(steps, robots, 5)).astype(np.float32),
+        privileged=rng.normal(size=(steps, robots, 4)).astype(np.float32),
+        action=rng.uniform(-1, 1, (steps, robots, 12)).astype(np.float32),
+        reward=rng.normal(size=(steps, robots)).astype(np.float32),
+        done=done, terminated=done & (rng.random((steps, robots)) < 0.5),
+        level=np.arange(robots, dtype=np.int8) % 4, episode=episode,
+    )
+
+
+LAYOUT = [{"key": "proprio.x", "start": 0, "size": 5, "unit": "1", "description": "test"}]
+
+
+def test_dataset_round_trip(tmp_path: Path):
+    data = _fake_rollouts()
+    manifest = save_rollouts(tmp_path, data, {"observation_layout": LAYOUT})
+    loaded, read = load_rollouts(tmp_path, expected_layout=LAYOUT)
+    for name in ("proprio", "privileged", "action", "reward", "done", "terminated", "level", "episode"):
+        np.testing.assert_array_equal(getattr(loaded, name), getattr(data, name))
+    assert read == manifest and manifest["arrays"]["proprio"]["shape"] == [7, 3, 5]
+
+
+def test_truncated_file_is_refused(tmp_path: Path):
+    save_rollouts(tmp_path, _fake_rollouts(), {"observation_layout": LAYOUT})
+    path = tmp_path / "action.npy"
+    path.write_bytes(path.read_bytes()[:-40])
+    with pytest.raises(DatasetError, match=r"action\.npy: unreadable or truncated"):
+        load_rollouts(tmp_path)
+
+
+def test_wrong_schema_version_is_refused(tmp_path: Path):
+    save_rollouts(tmp_path, _fake_rollouts(), {"observation_layout": LAYOUT})
+    manifest = json.loads((tmp_path / "manifest.json").read_text())
+    manifest["schema_version"] = 0
+    (tmp_path / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(DatasetError, match="schema_version 0, this code reads version 1"):
+        load_rollouts(tmp_path)
+
+
+def test_layout_mismatch_is_refused(tmp_path: Path):
+    save_rollouts(tmp_path, _fake_rollouts(), {"observation_layout": LAYOUT})
+    other = [{**LAYOUT[0], "size": 6}]
+    with pytest.raises(DatasetError, match="observation layout differs"):
+        load_rollouts(tmp_path, expected_layout=other)
+    with pytest.raises(DatasetError, match="rollouts manifest not found"):
+        load_rollouts(tmp_path / "nothing")
+
+
+def test_history_windows_match_the_runtime_buffer_across_episode_resets():
+    data = _fake_rollouts(steps=30, robots=4, seed=3)
+    length = 5
+    buffer = HistoryBuffer(4, length, 5)
+    previous_done = np.ones(4, bool)
+    for t in range(30):
+        buffer.reset(np.flatnonzero(previous_done))
+        runtime = buffer.push(data.proprio[t]).copy()
+        stored = history_windows(data.proprio, data.episode, np.full(4, t), np.arange(4), length)
+        np.testing.assert_array_equal(runtime, stored)
+        previous_done = data.done[t]
+    # Right after a reset only the newest entry is non-zero.
+    t = int(np.argwhere(data.done[:-1])[0, 0]) + 1
+    r = int(np.argwhere(data.done[t - 1])[0, 0])
+    window = history_windows(data.proprio, data.episode, np.array([t]), np.array([r]), length)[0]
+    assert np.all(window[:-1] == 0) and np.array_equal(window[-1], data.proprio[t, r])
+
+
+@pytest.mark.parametrize("encoder", ["tcn", "gru"])
+def test_exported_student_matches_the_network(encoder: str, tmp_path: Path):
+    from pipeline.student.stages import export_student
+
+    torch.manual_seed(0)
+    network = StudentNetwork(7, 20, encoder, 8, (16,), 3, torch.randn(7), torch.rand(7) + 0.5)
+    export_student(network, 20, 7, tmp_path, {"encoder": encoder})
+    scripted = torch.jit.load(str(tmp_path / "student_script.pt"))
+    batch = torch.randn(9, 20, 7)
+    with torch.no_grad():
+        np.testing.assert_allclose(scripted(batch).numpy(), network(batch).numpy(), rtol=1e-5, atol=1e-6)
+    assert network(batch).shape == (9, 12)
+
+
+def test_bad_encoder_name():
+    with pytest.raises(ValueError, match="student.encoder must be 'tcn' or 'gru'"):
+        StudentNetwork(7, 20, "lstm", 8, (16,), 3, torch.zeros(7), torch.ones(7))
+    with pytest.raises(Exception, match="student.encoder|encoder"):
+        validate_params({"student": {"encoder": "lstm"}})
+    assert StudentParams().history_steps == 50  # about 1 s at 50 Hz
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory) -> tuple[Path, object]:
+    root = tmp_path_factory.mktemp("student")
+    params = validate_params(TINY_PARAMS)
+    build_terrains(params.terrain, TerrainOutputs(root / "terrain", root / "previews", root / "t.rrd"))
+    train_teacher(params, root / "terrain", TeacherOutputs(root / "teacher", root / "ckpt", root / "t.csv"), False)
+    run_rollouts(params, root / "teacher", root / "terrain", root / "rollouts")
+    return root, params
+
+
+def test_tiny_rollouts_and_student_end_to_end(tiny_run):
+    root, params = tiny_run
+    data, manifest = load_rollouts(root / "rollouts")
+    assert data.proprio.shape == (12, 8, 42) and data.privileged.shape[-1] == 83
+    assert sorted(set(data.level.tolist())) == [0, 1, 2, 3] and np.all(np.abs(data.action) <= 1)
+    outputs = StudentOutputs(root / "student", root / "student.csv", root / "metrics.json")
+    metrics = run_student(params, root / "rollouts", root / "teacher", root / "terrain", outputs)
+    assert set(metrics["student_vs_teacher"]) == {"flat", "gentle_slopes", "steep_slopes", "hills_rough"}
+    for name in ("student.pt", "student_script.pt", "normalization.json"):
+        assert (root / "student" / name).is_file()
+    lines = (root / "student.csv").read_text().splitlines()
+    assert len(lines) == 1 + 2 + 1 and lines[0].startswith("phase,epoch")  # 2 BC epochs + 1 DAgger epoch
+    assert metrics["samples"] > data.num_samples  # DAgger added data
+
+
+def test_student_refuses_rollouts_of_another_teacher(tiny_run, tmp_path: Path):
+    import shutil
+
+    root, params = tiny_run
+    shutil.copytree(root / "rollouts", tmp_path / "rollouts")
+    manifest = json.loads((tmp_path / "rollouts" / "manifest.json").read_text())
+    manifest["teacher_model_hash"] = "0" * 16
+    (tmp_path / "rollouts" / "manifest.json").write_text(json.dumps(manifest))
+    outputs = StudentOutputs(tmp_path / "student", tmp_path / "s.csv", tmp_path / "m.json")
+    with pytest.raises(DatasetError, match="recorded with another teacher"):
+        run_student(params, tmp_path / "rollouts", root / "teacher", root / "terrain", outputs)
