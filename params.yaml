@@ -9,12 +9,15 @@ env:
     set: seed000
     # The seed document's J alone has no positive term but speed, and the robot learns to fall at once
     # (measured: 100 % falls, 62-step episodes after 0.3 M steps). These extra terms, each documented in
-    # pipeline/env/rewards.py, make standing worth something and stepping on all four feet pay.
+    # pipeline/env/rewards.py, make standing worth something, stepping on all four feet pay, and keep the
+    # robot on a straight course (without them it veered off the side of the terrain within 5 s).
     weights:
       alive: 0.25
       feet_air_time: 0.5
       long_swing: 1.0
       orientation: 0.5
+      yaw_rate: 0.3
+      lateral_velocity: 0.5
 teacher:
   seed: 0
   total_timesteps: 7000000

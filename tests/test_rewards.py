@@ -291,3 +291,10 @@ def test_feet_air_time_credits_swings_up_to_the_cap_and_long_swing_penalizes_bey
     np.testing.assert_allclose(TERMS["feet_air_time"].function(s, params), [0.05 + 0.25, -0.15])
     s = make_inputs(air_time=np.array([[0.0, 0.7, 0.1, 0.0], [0.0, 0.0, 0.3, 0.9]]))
     np.testing.assert_allclose(TERMS["long_swing"].function(s, params), [0.2, 0.4])
+
+
+def test_straight_course_terms():
+    s = make_inputs()
+    np.testing.assert_allclose(TERMS["yaw_rate"].function(s, RewardParams()), s.base_ang_vel[:, 2] ** 2)
+    np.testing.assert_allclose(TERMS["lateral_velocity"].function(s, RewardParams()), s.base_lin_vel[:, 1] ** 2)
+    assert TERMS["yaw_rate"].kind == TERMS["lateral_velocity"].kind == "penalty"

@@ -192,6 +192,18 @@ def action_rate(s: RewardInputs, p: "RewardParams") -> np.ndarray:
 
 
 @term("penalty")
+def yaw_rate(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+    """Squared yaw rate w_z^2: turning away from the walking direction (the task has no heading command)."""
+    return s.base_ang_vel[:, 2] ** 2
+
+
+@term("penalty")
+def lateral_velocity(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+    """Squared sideways speed v_y^2 (body frame): crabbing off the course."""
+    return s.base_lin_vel[:, 1] ** 2
+
+
+@term("penalty")
 def orientation(s: RewardInputs, p: "RewardParams") -> np.ndarray:
     """Squared tilt of the base: |g_xy|^2."""
     return np.sum(s.projected_gravity[:, :2] ** 2, axis=1)

@@ -14,7 +14,7 @@ class RolloutsParams(StrictModel):
     """Seed of the robots' random streams."""
     num_envs: int = Field(32, ge=1)
     """Robots per level."""
-    steps_per_level: int = Field(250, ge=1)
+    steps_per_level: int = Field(500, ge=1)
     """Control steps each robot runs on each level (dataset size = 4 x num_envs x this)."""
     deterministic: bool = True
     """Record the teacher's mean action (True) or a sample with its exploration noise (False)."""

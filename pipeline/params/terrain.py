@@ -67,8 +67,8 @@ class TerrainParams(StrictModel):
     """Seed of the separately generated evaluation terrains (must differ from `seed`)."""
     length: float = Field(50.0, ge=4.0, le=500.0)
     """Extent along the walking direction (+x), metres. 50 m keeps a robot at 2 m/s on its level for 20 s."""
-    width: float = Field(8.0, ge=2.0, le=100.0)
-    """Extent across the walking direction (y), metres."""
+    width: float = Field(12.0, ge=2.0, le=100.0)
+    """Extent across the walking direction (y), metres (a robot that drifts off the side falls)."""
     resolution: float = Field(0.1, ge=0.02, le=0.5)
     """Grid spacing of the heightfield, metres."""
     spawn_pad: float = Field(2.0, ge=1.0)

@@ -69,6 +69,7 @@ class TrainingMonitor(BaseCallback):
         self.episodes: deque[dict] = deque(maxlen=EPISODE_WINDOW)
         self.iteration = len(self.rows)
         self.last_checkpoint = 0
+        self.last_logged = -1
         self.progress: tqdm | None = None
 
     @property
@@ -77,8 +78,8 @@ class TrainingMonitor(BaseCallback):
 
     def _on_training_start(self) -> None:
         self._start = time.perf_counter()
+        self._start_timesteps = self.num_timesteps
         self.last_checkpoint = self.num_timesteps
-        self._iteration_started = True
         if self.show_progress:
             self.progress = tqdm(
                 total=self.total_timesteps, initial=self.num_timesteps, unit="step", unit_scale=True,
@@ -101,8 +102,6 @@ class TrainingMonitor(BaseCallback):
         if self.num_timesteps == 0 or self.num_timesteps == self.last_logged:
             return
         self._finish_iteration()
-
-    last_logged = -1
 
     def _finish_iteration(self) -> None:
         train = self.model.logger.name_to_value
@@ -155,8 +154,12 @@ class TrainingMonitor(BaseCallback):
 
     def _print_summary(self, row: dict) -> None:
         levels = " ".join(f"{row[f'level_{n}']:.2f}" for n in LEVEL_NAMES)
+        elapsed = time.perf_counter() - self._start
+        rate = (self.num_timesteps - self._start_timesteps) / max(elapsed, 1e-9)
+        eta = (self.total_timesteps - self.num_timesteps) / max(rate, 1e-9)
         message = (
-            f"it {row['iteration']:5d} | {row['timesteps'] / 1e6:6.2f}M steps | {row['wall_time'] / 60:5.1f} min | "
+            f"it {row['iteration']:5d} | {row['timesteps'] / 1e6:6.2f}M steps | {rate:5.0f} steps/s | "
+            f"{row['wall_time'] / 60:5.1f} min, ETA {eta / 60:5.1f} min | "
             f"return {row['mean_return']:8.2f} | v {row['forward_velocity']:5.2f} m/s | "
             f"falls {row['fall_rate']:4.2f} | levels {levels} | lr {row['learning_rate']:.1e} | "
             f"kl {row['approx_kl']:.4f} | ev {row['explained_variance']:5.2f}"

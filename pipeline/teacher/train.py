@@ -4,7 +4,6 @@ import csv
 import io
 import json
 import math
-import shutil
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -69,10 +68,8 @@ def read_log(path: Path) -> list[dict]:
 
 
 def _save_model_files(model: AdaptivePPO, normalizer: VecNormalize, folder: Path) -> None:
-    with atomic_path(folder / MODEL_FILE) as temporary:
+    with atomic_path(folder / MODEL_FILE) as temporary:  # the temporary name ends in .zip, as SB3 wants
         model.save(temporary)
-        if not temporary.exists() and temporary.with_suffix(temporary.suffix + ".zip").exists():
-            temporary.with_suffix(temporary.suffix + ".zip").rename(temporary)
     with atomic_path(folder / NORMALIZER_FILE) as temporary:
         normalizer.save(temporary)
 
@@ -137,5 +134,4 @@ def train_teacher(params: Params, terrain_dir: Path, outputs: TeacherOutputs, sh
         "num_envs": env.num_envs,
     }
     atomic_write_text(outputs.model_dir / MANIFEST_FILE, json.dumps(manifest, indent=2) + "\n")
-    shutil.rmtree(outputs.checkpoint_dir / ".tmp", ignore_errors=True)
     return manifest
