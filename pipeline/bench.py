@@ -65,15 +65,21 @@ def vec_env_rate(env: VecEnv, seconds: float) -> float:
 
 
 def ceiling_rate(params: Params, terrains: TerrainSet, seconds: float) -> float:
-    """Only the physics of the batched env: the same random joint commands, `substeps` mj_steps, no
-    observation, reward or reset."""
+    """Only the physics of the batched env: the same random joint commands and `substeps` mj_steps, no
+    observation or reward. Robots whose base drops below the fall height are put back to the home keyframe
+    by MuJoCo's own reset, so the ceiling simulates standing robots as the env does (fallen robots lying
+    still are cheaper to simulate and would inflate it)."""
     core = LocomotionCore(params.env, terrains)
     core.reset()
     actions, substeps = random_actions(params.env.num_envs), params.env.substeps
+    fall_height = params.env.termination.min_base_height
 
     def physics_only() -> None:
         core.ctrl[:] = core.control(actions())
         core.batch.step(nstep=substeps)
+        fallen = np.flatnonzero(core.qpos[:, 2] < fall_height)
+        if fallen.size:
+            core.batch.reset(fallen, keyframe=core.home_key)
 
     return timed_rate(physics_only, params.env.num_envs, seconds)
 
