@@ -16,6 +16,7 @@ env:
       feet_air_time: 0.5
       long_swing: 1.0
       orientation: 0.5
+      heading: 1.0
       yaw_rate: 0.3
       lateral_velocity: 0.5
 teacher:

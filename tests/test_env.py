@@ -34,7 +34,9 @@ PRIVILEGED_SIZES = {
     "base_lin_vel": 3,
     "base_ang_vel": 3,
     "gravity": 3,
+    "heading": 2,
     "base_height": 1,
+    "course_offset": 1,
     "foot_contact": 4,
     "foot_force": 12,
     "foot_terrain": 4 * 9,  # 4 feet x (centre + ring of 8)
@@ -611,3 +613,16 @@ def test_spawn_puts_the_lowest_foot_just_above_the_ground_upright(terrains, leve
         # spawn pad is flat at height 0
         assert feet_z.min() - FOOT_RADIUS == pytest.approx(SPAWN_CLEARANCE, abs=1e-6)
     assert venv.get_attr("level") == [level] * 4
+
+
+def test_heading_and_course_offset_are_the_true_yaw_and_y(terrains):
+    venv = Go2VecEnv(env_params(3), terrains, seed=4)
+    obs = venv.reset()
+    for _ in range(5):
+        obs, *_ = venv.step(random_actions(2, 1, 3)[0])
+    layout, qpos = venv.layout, venv.core.qpos
+    w, x, y, z = qpos[:, 3:7].T
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    heading = obs[:, layout.slices["privileged.heading"]]
+    np.testing.assert_allclose(heading, np.stack([np.cos(yaw), np.sin(yaw)], 1), atol=0.02)  # pitch/roll small
+    np.testing.assert_allclose(obs[:, layout.slices["privileged.course_offset"]][:, 0], qpos[:, 1], atol=1e-5)

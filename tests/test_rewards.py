@@ -46,6 +46,7 @@ def make_inputs(**overrides) -> RewardInputs:
         step_length=np.array([[0.2, 0.0, 0.0, 0.0], [0.0, 0.1, 0.0, 0.0]]),
         swing_time=np.array([[0.3, 0.0, 0.0, 0.0], [0.0, 0.2, 0.0, 0.0]]),
         air_time=np.array([[0.0, 0.7, 0.1, 0.0], [0.0, 0.0, 0.3, 0.9]]),
+        heading_error=np.array([0.1, -0.4]),
     )
     values.update(overrides)
     return RewardInputs(**_known(values))
@@ -80,6 +81,7 @@ def random_inputs(seed: int, n: int = 64) -> RewardInputs:
         step_length=np.where(touchdown, rng.uniform(-0.2, 0.6, (n, 1)), 0.0),
         swing_time=np.where(touchdown, rng.uniform(0.02, 1.0, (n, 1)), 0.0),
         air_time=np.where(contact, 0.0, rng.uniform(0.0, 1.0, (n, 4))),
+        heading_error=rng.uniform(-np.pi, np.pi, n),
     )
     return RewardInputs(**_known(values))
 
@@ -297,4 +299,5 @@ def test_straight_course_terms():
     s = make_inputs()
     np.testing.assert_allclose(TERMS["yaw_rate"].function(s, RewardParams()), s.base_ang_vel[:, 2] ** 2)
     np.testing.assert_allclose(TERMS["lateral_velocity"].function(s, RewardParams()), s.base_lin_vel[:, 1] ** 2)
-    assert TERMS["yaw_rate"].kind == TERMS["lateral_velocity"].kind == "penalty"
+    np.testing.assert_allclose(TERMS["heading"].function(s, RewardParams()), [0.01, 0.16])
+    assert TERMS["yaw_rate"].kind == TERMS["lateral_velocity"].kind == TERMS["heading"].kind == "penalty"

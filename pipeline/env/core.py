@@ -244,6 +244,7 @@ class LocomotionCore:
             base_lin_vel=m.base_lin_vel,
             base_ang_vel=m.base_ang_vel,
             projected_gravity=m.projected_gravity,
+            heading_error=np.arctan2(m.heading[:, 1], m.heading[:, 0]),
             base_height=m.base_height,
             joint_pos=m.joint_pos,
             joint_vel=m.joint_vel,

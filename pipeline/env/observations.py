@@ -40,7 +40,9 @@ def group_fields(imu_in_proprio: bool) -> list[Field]:
         Field("privileged", "base_lin_vel", 3, "m/s", "true base linear velocity, body frame"),
         Field("privileged", "base_ang_vel", 3, "rad/s", "true base angular velocity, body frame"),
         Field("privileged", "gravity", 3, "1", "true gravity direction in the body frame (orientation)"),
+        Field("privileged", "heading", 2, "1", "cos and sin of the base's yaw relative to the walking direction +x"),
         Field("privileged", "base_height", 1, "m", "base height above the terrain under it"),
+        Field("privileged", "course_offset", 1, "m", "base y: sideways distance from the course's centre line"),
         Field("privileged", "foot_contact", 4, "0/1", "foot touching the ground (FL FR RL RR)"),
         Field("privileged", "foot_force", 12, "N", "ground reaction force on each foot, world frame"),
         Field(
@@ -103,14 +105,16 @@ def proprio(m: Measurements, last_action: np.ndarray, imu: bool) -> np.ndarray:
 
 
 def privileged(m: Measurements, physics: PhysicalParameters) -> np.ndarray:
-    """The privileged group, (N, 83)."""
+    """The privileged group, (N, 86)."""
     n = len(m.base_height)
     return np.concatenate(
         [
             m.base_lin_vel,
             m.base_ang_vel,
             m.projected_gravity,
+            m.heading,
             m.base_height[:, None],
+            m.base_pos[:, 1:2],
             m.foot_contact.astype(np.float64),
             m.foot_force.reshape(n, 12),
             m.foot_terrain.reshape(n, -1),

@@ -23,6 +23,7 @@ class RewardInputs:
     base_lin_vel: np.ndarray  # (N, 3) base linear velocity, body frame, m/s
     base_ang_vel: np.ndarray  # (N, 3) base angular velocity, body frame (roll, pitch, yaw rates), rad/s
     projected_gravity: np.ndarray  # (N, 3) unit gravity direction in the body frame
+    heading_error: np.ndarray  # (N,) yaw of the base relative to the walking direction +x, rad
     base_height: np.ndarray  # (N,) base height above the terrain under it, m
     joint_pos: np.ndarray  # (N, 12) joint angles minus the home pose, rad (actuator order)
     joint_vel: np.ndarray  # (N, 12) rad/s
@@ -195,6 +196,12 @@ def action_rate(s: RewardInputs, p: "RewardParams") -> np.ndarray:
 def yaw_rate(s: RewardInputs, p: "RewardParams") -> np.ndarray:
     """Squared yaw rate w_z^2: turning away from the walking direction (the task has no heading command)."""
     return s.base_ang_vel[:, 2] ** 2
+
+
+@term("penalty")
+def heading(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+    """Squared heading error: the base's yaw away from the walking direction +x, rad^2."""
+    return s.heading_error**2
 
 
 @term("penalty")

@@ -58,6 +58,7 @@ class Measurements:
     base_lin_vel: np.ndarray  # (N, 3) body frame, m/s
     base_ang_vel: np.ndarray  # (N, 3) body frame, rad/s
     projected_gravity: np.ndarray  # (N, 3) body frame, unit
+    heading: np.ndarray  # (N, 2) cos, sin of the yaw of the base's x axis relative to the walking direction +x
     base_height: np.ndarray  # (N,) above the terrain under the base, m
     joint_pos: np.ndarray  # (N, 12) minus home pose, rad
     joint_vel: np.ndarray  # (N, 12) rad/s
@@ -104,6 +105,7 @@ def measure(
         base_lin_vel=np.einsum("nji,nj->ni", rotation, qvel[:, :3]),
         base_ang_vel=qvel[:, 3:6],
         projected_gravity=-rotation[:, 2, :],
+        heading=heading,
         base_height=base_pos[:, 2] - ground_under_base,
         joint_pos=qpos[:, indices.joint_qpos] - robot.HOME_JOINT_POSITIONS,
         joint_vel=qvel[:, indices.joint_dof],
