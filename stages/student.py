@@ -32,4 +32,5 @@ def student(
         typer.echo(f"error: {error}", err=True)
         raise typer.Exit(code=1) from None
     for level, row in result["student_vs_teacher"].items():
-        typer.echo(f"  {level:<14} distance ratio {row['distance_ratio']:.2f}  fall-rate gap {row['fall_rate_gap']:+.2f}")
+        ratio = "n/a" if row["distance_ratio"] is None else f"{row['distance_ratio']:.2f}"
+        typer.echo(f"  {level:<14} distance ratio {ratio}  fall-rate gap {row['fall_rate_gap']:+.2f}")

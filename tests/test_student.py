@@ -153,3 +153,20 @@ def test_student_refuses_rollouts_of_another_teacher(tiny_run, tmp_path: Path):
     outputs = StudentOutputs(tmp_path / "student", tmp_path / "s.csv", tmp_path / "m.json")
     with pytest.raises(DatasetError, match="recorded with another teacher"):
         run_student(params, tmp_path / "rollouts", root / "teacher", root / "terrain", outputs)
+
+
+def test_student_policy_starts_every_robot_with_an_empty_history():
+    from pipeline.student.train import StudentDriver
+
+    torch.manual_seed(0)
+    network = StudentNetwork(3, 4, "tcn", 4, (8,), 2, torch.zeros(3), torch.ones(3))
+    policy = StudentDriver(network, np.arange(3), 4).policy()
+    policy.reset(np.arange(2))  # before the first call: harmless
+    obs = np.ones((2, 3), np.float32)
+    policy(obs)
+    policy(2 * obs)
+    policy.reset(np.array([1]))
+    policy(3 * obs)
+    history = policy.driver.buffer.buffer
+    np.testing.assert_array_equal(history[0, :, 0], [0, 1, 2, 3])
+    np.testing.assert_array_equal(history[1, :, 0], [0, 0, 0, 3])  # robot 1's episode restarted

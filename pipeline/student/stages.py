@@ -1,7 +1,5 @@
 """The work of the `rollouts` and `student` stages."""
 
-import csv
-import io
 import json
 import warnings
 from dataclasses import dataclass
@@ -11,7 +9,7 @@ import numpy as np
 import torch
 
 from pipeline.env.observations import ObservationLayout
-from pipeline.evaluation.episodes import evaluate_levels
+from pipeline.evaluation.episodes import evaluate_levels, run_episodes, summarize
 from pipeline.evaluation.policies import TeacherPolicy
 from pipeline.files import atomic_path, atomic_write_text, sha256_of
 from pipeline.hashing import config_hash
@@ -21,7 +19,7 @@ from pipeline.student.dataset import DatasetError, load_rollouts, save_rollouts
 from pipeline.student.network import StudentNetwork
 from pipeline.student.train import Dataset, StudentDriver, StudentTrainer, build_network
 from pipeline.teacher.checkpoints import MODEL_FILE
-from pipeline.teacher.train import teacher_env_params
+from pipeline.teacher.train import write_log
 from pipeline.terrain.store import load_terrains
 
 EVAL_SEED = 20_000
@@ -35,7 +33,7 @@ def run_rollouts(params: Params, teacher_dir: Path, terrain_dir: Path, out: Path
     """Record the teacher on every level of the training terrains; return the manifest."""
     torch.set_num_threads(1)
     settings = params.rollouts
-    env_params = teacher_env_params(params)
+    env_params = params.env
     teacher = TeacherPolicy(teacher_dir, deterministic=settings.deterministic)
     rollouts = collect_all_levels(
         env_params, load_terrains(terrain_dir, "train"), settings.num_envs, settings.steps_per_level,
@@ -59,14 +57,6 @@ class StudentOutputs:
     metrics: Path
 
 
-def _write_csv(path: Path, rows: list[dict]) -> None:
-    buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=list(rows[0]))
-    writer.writeheader()
-    writer.writerows(rows)
-    atomic_write_text(path, buffer.getvalue())
-
-
 def export_student(network: StudentNetwork, history: int, input_dim: int, folder: Path, config: dict) -> None:
     """Weights with their configuration, and a TorchScript module that runs without this package."""
     folder.mkdir(parents=True, exist_ok=True)
@@ -85,7 +75,7 @@ def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_d
     """Behaviour cloning, DAgger, export, and the per-level comparison with the teacher."""
     torch.set_num_threads(1)
     settings = params.student
-    env_params = teacher_env_params(params)
+    env_params = params.env
     layout = ObservationLayout(env_params.observation)
     bc_data, manifest = load_rollouts(rollouts_dir, expected_layout=layout.as_dict())
     if manifest["teacher_model_hash"] != teacher_model_hash(teacher_dir):
@@ -97,8 +87,8 @@ def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_d
     features = proprio_features(layout, settings.imu)
     network = build_network(settings, bc_data, features)
     privileged = bc_data.privileged.reshape(-1, bc_data.privileged.shape[-1])
-    trainer = StudentTrainer(network, settings, features, (privileged.mean(0), privileged.std(0) + 1e-3))
-    dataset = Dataset()
+    trainer = StudentTrainer(network, settings, (privileged.mean(0), privileged.std(0) + 1e-3))
+    dataset = Dataset(features=features)
     dataset.add(bc_data)
     trainer.fit(dataset, settings.bc_epochs, "bc")
     train_terrains = load_terrains(terrain_dir, "train")
@@ -117,19 +107,20 @@ def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_d
     config = {**settings.model_dump(mode="json"), "features": features.tolist(), "input_dim": len(features),
               "privileged_dim": bc_data.privileged.shape[-1]}
     export_student(network, settings.history_steps, len(features), outputs.model_dir, config)
-    _write_csv(outputs.log_csv, trainer.rows)
+    write_log(outputs.log_csv, trainer.rows)
     eval_terrains = load_terrains(terrain_dir, "eval")
     episodes = params.teacher.eval_episodes
-    student_policy = StudentDriver(network, features, settings.history_steps, proprio_slice).policy()
-    results = {
-        "teacher": evaluate_levels(teacher, env_params, eval_terrains, episodes, EVAL_SEED),
-        "student": evaluate_levels(student_policy, env_params, eval_terrains, episodes, EVAL_SEED),
-    }
+    results = {"teacher": evaluate_levels(teacher, env_params, eval_terrains, episodes, EVAL_SEED), "student": {}}
+    for index, level in enumerate(results["teacher"]):  # a fresh history per level, as at every reset
+        student_policy = StudentDriver(network, features, settings.history_steps, proprio_slice).policy()
+        results["student"][level] = summarize(
+            run_episodes(student_policy, env_params, eval_terrains, level, episodes, EVAL_SEED + index)
+        )
     comparison = {}
     for level in results["teacher"]:
         t, s = results["teacher"][level], results["student"][level]
         comparison[level] = {
-            "distance_ratio": s["distance"] / t["distance"] if t["distance"] > 0 else float("nan"),
+            "distance_ratio": s["distance"] / t["distance"] if t["distance"] > 0 else None,
             "fall_rate_gap": s["fall_rate"] - t["fall_rate"],
         }
     metrics = {"levels": results, "student_vs_teacher": comparison, "dagger_rounds": settings.dagger_rounds,

@@ -55,17 +55,23 @@ class StudentEnvPolicy:
         return self.driver.act(self.driver._proprio(obs), done)
 
     def reset(self, ids: np.ndarray) -> None:
-        self._done[ids] = True
+        """Robots `ids` start new episodes at the next call (before any call, every robot does)."""
+        if self._done is not None:
+            self._done[ids] = True
 
 
 @dataclass
 class Dataset:
     """Aggregated segments of rollouts and the index of every (segment, step, robot) sample."""
 
+    features: np.ndarray
+    """Indices of the proprio elements the student sees; each segment keeps only those, once."""
     segments: list[Rollouts] = field(default_factory=list)
+    student_proprio: list[np.ndarray] = field(default_factory=list)
 
     def add(self, segment: Rollouts) -> None:
         self.segments.append(segment)
+        self.student_proprio.append(np.ascontiguousarray(segment.proprio[..., self.features]))
 
     def samples(self, validation: bool) -> np.ndarray:
         """(S, 3) rows (segment, step, robot) of the training or the held-out streams."""
@@ -77,13 +83,13 @@ class Dataset:
             rows.append(np.stack([np.full(t.size, k), t.ravel(), r.ravel()], axis=1))
         return np.concatenate(rows) if rows else np.zeros((0, 3), int)
 
-    def batch(self, rows: np.ndarray, features: np.ndarray, history: int):
+    def batch(self, rows: np.ndarray, history: int):
         """History windows, teacher actions and privileged targets of the sample rows."""
         windows, actions, privileged = [], [], []
         for k in np.unique(rows[:, 0]):
             part = rows[rows[:, 0] == k]
             segment = self.segments[k]
-            windows.append(history_windows(segment.proprio[..., features], segment.episode, part[:, 1], part[:, 2], history))
+            windows.append(history_windows(self.student_proprio[k], segment.episode, part[:, 1], part[:, 2], history))
             actions.append(segment.action[part[:, 1], part[:, 2]])
             privileged.append(segment.privileged[part[:, 1], part[:, 2]])
         return (torch.as_tensor(np.concatenate(windows)), torch.as_tensor(np.concatenate(actions)),
@@ -104,8 +110,8 @@ def build_network(params: StudentParams, bc_data: Rollouts, features: np.ndarray
 class StudentTrainer:
     """Adam on the MSE to the teacher's actions (+ aux_weight x MSE to the standardized privileged obs)."""
 
-    def __init__(self, network: StudentNetwork, params: StudentParams, features: np.ndarray, privileged_stats) -> None:
-        self.network, self.params, self.features = network, params, features
+    def __init__(self, network: StudentNetwork, params: StudentParams, privileged_stats) -> None:
+        self.network, self.params = network, params
         self.optimizer = torch.optim.Adam(network.parameters(), lr=params.learning_rate)
         self.privileged_mean, self.privileged_std = (torch.as_tensor(s) for s in privileged_stats)
         self.generator = np.random.default_rng(params.seed)
@@ -113,7 +119,7 @@ class StudentTrainer:
         self.start = time.perf_counter()
 
     def _losses(self, dataset: Dataset, rows: np.ndarray) -> tuple[torch.Tensor, torch.Tensor]:
-        windows, actions, privileged = dataset.batch(rows, self.features, self.params.history_steps)
+        windows, actions, privileged = dataset.batch(rows, self.params.history_steps)
         action_loss = nn.functional.mse_loss(self.network(windows), actions)
         if self.params.aux_weight == 0:
             return action_loss, torch.zeros(())
