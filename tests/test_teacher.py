@@ -181,3 +181,21 @@ def test_nan_in_observations_stops_with_the_element_named(tiny_terrain: Path, tm
         train_teacher(params, tiny_terrain, _outputs(tmp_path), show_progress=False)
     assert (tmp_path / "checkpoints" / "state.json").is_file(), "the last good checkpoint is kept"
     assert not (tmp_path / "model" / "model.zip").exists()
+
+
+def test_a_loaded_adaptive_ppo_keeps_adapting(tiny_terrain: Path, tmp_path: Path):
+    from pipeline.env.vec_env import Go2VecEnv
+    from pipeline.teacher.ppo import AdaptivePPO, make_ppo
+    from pipeline.terrain.store import load_terrains
+
+    params = validate_params({**TINY_TEACHER, "teacher": {**TINY_TEACHER["teacher"], "ppo": {
+        **TINY_TEACHER["teacher"]["ppo"], "schedule": "adaptive"}}})
+    env = Go2VecEnv(params.env, load_terrains(tiny_terrain))
+    model = make_ppo(env, params.teacher)
+    model.kl_schedule.lr = 1.234e-3
+    model.save(tmp_path / "m.zip")
+    loaded = AdaptivePPO.load(tmp_path / "m.zip", env=env, device="cpu")
+    assert loaded.policy.optimizer._optimizer_step_pre_hooks, "the KL hook was not re-registered"
+    assert loaded.lr_schedule(0.5) == loaded.kl_schedule.lr == pytest.approx(1.234e-3)
+    loaded.learn(64)
+    assert loaded.lr_schedule(0.5) == loaded.kl_schedule.lr != pytest.approx(1.234e-3)

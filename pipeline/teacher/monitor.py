@@ -80,6 +80,7 @@ class TrainingMonitor(BaseCallback):
         self._start = time.perf_counter()
         self._start_timesteps = self.num_timesteps
         self.last_checkpoint = self.num_timesteps
+        self.last_logged = self.num_timesteps  # a resumed run has logged its checkpoint's iterations
         if self.show_progress:
             self.progress = tqdm(
                 total=self.total_timesteps, initial=self.num_timesteps, unit="step", unit_scale=True,

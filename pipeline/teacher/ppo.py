@@ -33,10 +33,17 @@ class AdaptivePPO(PPO):
     def __init__(self, *args, kl_schedule: KLAdaptiveLR | None = None, **kwargs) -> None:
         self.kl_schedule = kl_schedule
         self.last_kl = float("nan")
-        super().__init__(*args, **kwargs)
-        if kl_schedule is not None:
-            self.policy.optimizer.register_step_pre_hook(self._adapt_learning_rate)
         self._old_distribution: tuple[torch.Tensor, torch.Tensor] | None = None
+        super().__init__(*args, **kwargs)
+
+    def _setup_model(self) -> None:
+        # Also runs when SB3 loads a saved model (after restoring kl_schedule): the hook lives with the optimizer,
+        # and SB3's own schedule must read the same KLAdaptiveLR object (saving copies each attribute).
+        if getattr(self, "kl_schedule", None) is not None:
+            self.learning_rate = self.kl_schedule
+        super()._setup_model()
+        if getattr(self, "kl_schedule", None) is not None:
+            self.policy.optimizer.register_step_pre_hook(self._adapt_learning_rate)
 
     def train(self) -> None:
         self._old_distribution = None
@@ -72,8 +79,13 @@ def make_ppo(env: VecEnv, params: TeacherParams, verbose: int = 0) -> AdaptivePP
         raise ValueError(
             f"teacher.ppo.num_minibatches ({ppo.num_minibatches}) must divide num_envs x n_steps ({rollout})"
         )
-    kl_schedule = KLAdaptiveLR(ppo.learning_rate, ppo.target_kl) if ppo.schedule == "adaptive" else None
-    learning_rate = {"fixed": fixed, "linear": linear}.get(ppo.schedule, lambda lr: kl_schedule)(ppo.learning_rate)
+    kl_schedule = None
+    if ppo.schedule == "fixed":
+        learning_rate = fixed(ppo.learning_rate)
+    elif ppo.schedule == "linear":
+        learning_rate = linear(ppo.learning_rate)
+    else:  # adaptive: the schedule object reports its current rate to SB3 and adjusts it per minibatch
+        learning_rate = kl_schedule = KLAdaptiveLR(ppo.learning_rate, ppo.target_kl)
     return AdaptivePPO(
         "MlpPolicy",
         env,
