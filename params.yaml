@@ -22,8 +22,16 @@ env:
 teacher:
   seed: 0
   total_timesteps: 7000000
+  eval_episodes: 16
   ppo:
     learning_rate: 0.0003
     # `adaptive` (the seed's rule) drove the rate to its 1e-5 floor within minutes here; see reports.
     schedule: fixed
     ent_coef: 0.01
+rollouts:
+  seed: 0
+  deterministic: true
+student:
+  seed: 0
+  imu: true
+  dagger_rounds: 3
