@@ -29,7 +29,7 @@ from pipeline.params.env import (
 from pipeline.scene import TERRAIN_GEOM, build_scene
 
 # Written out here, independently of the code: the sizes of every observation field.
-PROPRIO_SIZES = {"joint_pos": 12, "joint_vel": 12, "last_action": 12, "imu_gravity": 3, "imu_gyro": 3}
+PROPRIO_SIZES = {"joint_pos": 12, "joint_vel": 12, "last_action": 12, "imu_gravity": 3, "imu_gyro": 3, "imu_heading": 2}
 PRIVILEGED_SIZES = {
     "base_lin_vel": 3,
     "base_ang_vel": 3,
@@ -77,22 +77,22 @@ def test_teacher_layout_is_proprio_then_privileged_and_matches_the_space(terrain
         assert layout.slices[f"{field.group}.{field.name}"] == slice(start, start + field.size)
         assert field.unit.strip() and len(field.description) > 10
         start += field.size
-    assert start == layout.size == venv.observation_space.shape[0] == 42 + sum(PRIVILEGED_SIZES.values())
-    assert layout.group_slice("proprio") == slice(0, 42)
-    assert layout.group_slice("privileged") == slice(42, layout.size)
+    assert start == layout.size == venv.observation_space.shape[0] == 44 + sum(PRIVILEGED_SIZES.values())
+    assert layout.group_slice("proprio") == slice(0, 44)
+    assert layout.group_slice("privileged") == slice(44, layout.size)
     obs = venv.reset()
     assert obs.shape == (2, layout.size) and obs.dtype == np.float32
     assert venv.observation_space.contains(obs[0])
     # The privileged group the core computes has exactly the width the layout documents.
     width = privileged(venv.core.measurements, venv.core.physics).shape[1]
-    assert width == sum(PRIVILEGED_SIZES.values()) == layout.group_slice("privileged").stop - 42
+    assert width == sum(PRIVILEGED_SIZES.values()) == layout.group_slice("privileged").stop - 44
     assert [entry["key"] for entry in layout.as_dict()] == list(layout.slices)
 
 
 @pytest.mark.parametrize(
     ("groups", "imu", "size"),
     [
-        (("proprio",), True, 42),
+        (("proprio",), True, 44),
         (("proprio",), False, 36),
         (("privileged",), True, sum(PRIVILEGED_SIZES.values())),
         (("privileged", "proprio"), False, 36 + sum(PRIVILEGED_SIZES.values())),
@@ -626,3 +626,14 @@ def test_heading_and_course_offset_are_the_true_yaw_and_y(terrains):
     heading = obs[:, layout.slices["privileged.heading"]]
     np.testing.assert_allclose(heading, np.stack([np.cos(yaw), np.sin(yaw)], 1), atol=0.02)  # pitch/roll small
     np.testing.assert_allclose(obs[:, layout.slices["privileged.course_offset"]][:, 0], qpos[:, 1], atol=1e-5)
+
+
+def test_a_robot_that_masters_the_top_level_restarts_on_a_random_level():
+    curriculum = Curriculum(CurriculumParams(promote_distance=10.0, demote_distance=2.0), 200)
+    curriculum.levels[:] = 3
+    generators = [np.random.default_rng(i) for i in range(200)]
+    curriculum.update(np.arange(200), np.full(200, 20.0), np.zeros(200, dtype=bool), generators)
+    assert set(curriculum.levels.tolist()) == {0, 1, 2, 3}
+    curriculum.levels[:] = 3
+    curriculum.update(np.arange(200), np.full(200, 20.0), np.ones(200, dtype=bool), generators)
+    assert set(curriculum.levels.tolist()) == {3}  # a fall never counts as mastering

@@ -130,7 +130,7 @@ def tiny_run(tmp_path_factory) -> tuple[Path, object]:
 def test_tiny_rollouts_and_student_end_to_end(tiny_run):
     root, params = tiny_run
     data, manifest = load_rollouts(root / "rollouts")
-    assert data.proprio.shape == (12, 8, 42) and data.privileged.shape[-1] == 86
+    assert data.proprio.shape == (12, 8, 44) and data.privileged.shape[-1] == 86
     assert sorted(set(data.level.tolist())) == [0, 1, 2, 3] and np.all(np.abs(data.action) <= 1)
     outputs = StudentOutputs(root / "student", root / "student.csv", root / "metrics.json")
     metrics = run_student(params, root / "rollouts", root / "teacher", root / "terrain", outputs)

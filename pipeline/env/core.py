@@ -308,5 +308,5 @@ class LocomotionCore:
                     "level": LEVEL_NAMES[self.model_levels[i]],
                 }
             )
-        self.curriculum.update(ids, distance, np.asarray(fell, dtype=bool))
+        self.curriculum.update(ids, distance, np.asarray(fell, dtype=bool), self.reset_generators)
         return summaries

@@ -29,13 +29,23 @@ class Curriculum:
         """The level of the staged schedule at the current total step count."""
         return int(np.searchsorted(self.params.stage_steps, self.total_steps, side="right"))
 
-    def update(self, ids: np.ndarray, distances: np.ndarray, fell: np.ndarray) -> None:
+    def update(
+        self, ids: np.ndarray, distances: np.ndarray, fell: np.ndarray,
+        generators: list[np.random.Generator] | None = None,
+    ) -> None:
         """Move robots `ids`, whose episodes just ended after walking `distances` metres forward (`fell`:
-        the episode ended in a fall; a fall is never promoted)."""
+        the episode ended in a fall; a fall is never promoted). A robot that masters the top level
+        restarts on a level drawn uniformly from its own generator (as legged_gym does), so the easier
+        levels stay in the training mix."""
         if self.params.mode == "adaptive":
-            step = ((distances >= self.params.promote_distance) & ~fell).astype(np.intp)
-            step -= distances < self.params.demote_distance
-            self.levels[ids] = np.clip(self.levels[ids] + step, 0, len(LEVEL_NAMES) - 1)
+            top = len(LEVEL_NAMES) - 1
+            promoted = (distances >= self.params.promote_distance) & ~fell
+            step = promoted.astype(np.intp) - (distances < self.params.demote_distance)
+            new = np.clip(self.levels[ids] + step, 0, top)
+            if generators is not None:
+                for k in np.flatnonzero(promoted & (self.levels[ids] == top)):
+                    new[k] = generators[ids[k]].integers(0, top + 1)
+            self.levels[ids] = new
         elif self.params.mode == "staged":
             self.levels[ids] = self.staged_level()
 

@@ -35,6 +35,7 @@ def group_fields(imu_in_proprio: bool) -> list[Field]:
         proprio += [
             Field("proprio", "imu_gravity", 3, "1", "gravity direction in the IMU frame (from its orientation)"),
             Field("proprio", "imu_gyro", 3, "rad/s", "IMU angular velocity"),
+            Field("proprio", "imu_heading", 2, "1", "cos and sin of the IMU's yaw relative to the walking direction"),
         ]
     privileged = [
         Field("privileged", "base_lin_vel", 3, "m/s", "true base linear velocity, body frame"),
@@ -92,15 +93,15 @@ def proprio_noise_scales(params: ObservationParams) -> np.ndarray:
     noise: NoiseParams = params.noise
     scales = [np.full(12, noise.joint_pos), np.full(12, noise.joint_vel), np.zeros(12)]
     if params.imu_in_proprio:
-        scales += [np.full(3, noise.gravity), np.full(3, noise.gyro)]
+        scales += [np.full(3, noise.gravity), np.full(3, noise.gyro), np.full(2, noise.heading)]
     return np.concatenate(scales)
 
 
 def proprio(m: Measurements, last_action: np.ndarray, imu: bool) -> np.ndarray:
-    """The noise-free proprioceptive group, (N, 36 or 42)."""
+    """The noise-free proprioceptive group, (N, 36 or 44)."""
     parts = [m.joint_pos, m.joint_vel, last_action]
     if imu:
-        parts += [m.projected_gravity, m.gyro]
+        parts += [m.projected_gravity, m.gyro, m.heading]
     return np.concatenate(parts, axis=1)
 
 

@@ -37,6 +37,8 @@ class NoiseParams(StrictModel):
     """IMU angular velocity noise, rad/s."""
     gravity: float = Field(0.03, ge=0.0)
     """IMU projected gravity noise, unit vector components."""
+    heading: float = Field(0.03, ge=0.0)
+    """IMU heading (cos, sin of yaw) noise, unit vector components."""
 
 
 class ObservationParams(StrictModel):
@@ -45,7 +47,8 @@ class ObservationParams(StrictModel):
     groups: tuple[Literal["proprio", "privileged"], ...] = ("proprio", "privileged")
     """Observation groups concatenated into the policy input, in this order (teacher: both)."""
     imu_in_proprio: bool = True
-    """Include the IMU (projected gravity, gyro) in `proprio`; False is the seed's strict encoder-only setting."""
+    """Include the IMU (projected gravity, gyro, heading) in `proprio`; False is the seed's strict
+    encoder-only setting."""
     noise: NoiseParams = NoiseParams()
     """Sensor noise on `proprio` (the privileged group is always exact)."""
 

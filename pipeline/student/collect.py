@@ -20,7 +20,7 @@ Driver = Callable[[np.ndarray, np.ndarray], np.ndarray]
 def proprio_features(layout: ObservationLayout, imu: bool) -> np.ndarray:
     """Indices, within the `proprio` group, of what the student sees (encoders + previous action [+ IMU])."""
     start = layout.group_slice("proprio").start
-    keep = ["joint_pos", "joint_vel", "last_action"] + (["imu_gravity", "imu_gyro"] if imu else [])
+    keep = ["joint_pos", "joint_vel", "last_action"] + (["imu_gravity", "imu_gyro", "imu_heading"] if imu else [])
     missing = [name for name in keep if f"proprio.{name}" not in layout.slices]
     if missing:
         raise ValueError(f"the environment's proprio group lacks {missing} (set env.observation.imu_in_proprio: true)")
