@@ -127,7 +127,7 @@ class LocomotionCore:
         """Start new episodes for robots `ids` (all if None); return the whole (N, D) observation."""
         ids = np.arange(self.num_envs) if ids is None else np.asarray(ids, dtype=np.intp)
         randomization = self.params.randomization
-        spawn = np.zeros((len(ids), 3 + 12))  # y, yaw, unused, joint offsets
+        spawn_y, spawn_yaw, joint_offsets = np.zeros(len(ids)), np.zeros(len(ids)), np.zeros((len(ids), 12))
         for k, i in enumerate(ids):
             generator = self.reset_generators[i]
             level = self.curriculum.levels[i]
@@ -140,17 +140,19 @@ class LocomotionCore:
                 friction, mass, strength,
             )
             lateral = min(SPAWN_LATERAL, self.terrain.width / 4)
-            spawn[k, 0] = generator.uniform(-lateral, lateral)
-            spawn[k, 1] = generator.uniform(-SPAWN_YAW, SPAWN_YAW)
+            spawn_y[k] = generator.uniform(-lateral, lateral)
+            spawn_yaw[k] = generator.uniform(-SPAWN_YAW, SPAWN_YAW)
             noise = randomization.initial_joint_noise
-            spawn[k, 3:] = generator.uniform(-noise, noise, 12) if noise > 0 else 0.0
+            if noise > 0:
+                joint_offsets[k] = generator.uniform(-noise, noise, 12)
             self.pushes[i] = draw_pushes(randomization, generator, self.pushes.shape[1])
         self.batch.set_models(self.models)
         self.batch.reset(ids, keyframe=self.home_key, stage=mujoco.mjtStage.mjSTAGE_NONE)
         qpos = self.qpos[ids]
-        qpos[:, 0], qpos[:, 1] = self.spawn_x, spawn[:, 0]
-        qpos[:, 3:7] = np.stack([np.cos(spawn[:, 1] / 2), 0 * spawn[:, 1], 0 * spawn[:, 1], np.sin(spawn[:, 1] / 2)], 1)
-        qpos[:, self.indices.joint_qpos] = robot.HOME_JOINT_POSITIONS + spawn[:, 3:]
+        qpos[:, 0], qpos[:, 1] = self.spawn_x, spawn_y
+        qpos[:, 3:7] = 0.0
+        qpos[:, 3], qpos[:, 6] = np.cos(spawn_yaw / 2), np.sin(spawn_yaw / 2)  # yaw about z
+        qpos[:, self.indices.joint_qpos] = robot.HOME_JOINT_POSITIONS + joint_offsets
         self.qpos[ids] = qpos
         self.qvel[ids] = 0.0
         self.ctrl[ids] = self.control(np.zeros((len(ids), 12)))

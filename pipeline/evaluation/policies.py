@@ -33,14 +33,6 @@ class TeacherPolicy:
         actions, _ = self.model.predict(self.normalize(obs), deterministic=self.deterministic)
         return actions
 
-    def values(self, obs: np.ndarray) -> np.ndarray:
-        """The critic's value estimates of raw observations (in normalized-reward units)."""
-        import torch
-
-        with torch.no_grad():
-            tensor = torch.as_tensor(self.normalize(obs), dtype=torch.float32)
-            return self.model.policy.predict_values(tensor).numpy().ravel()
-
 
 class _ShapeOnlyEnv:
     """Just enough of a VecEnv for VecNormalize.load to check spaces."""
