@@ -106,6 +106,104 @@ stages:
           cache: false
           x: epoch
 
+  evaluate:
+    cmd: quadrl evaluate --params params.yaml --teacher data/teacher --student data/student --terrain data/terrain --metrics reports/metrics.json --table reports/evaluation --recordings data/recordings/evaluation
+    deps:
+      - data/teacher
+      - data/student
+      - data/terrain
+      - stages/evaluate.py
+      - stages/common.py
+      - pipeline/student
+      - pipeline/viz
+      - pipeline/reporting/tables.py
+      - pipeline/params
+      - pipeline/env
+      - pipeline/evaluation
+      - pipeline/teacher
+      - pipeline/robot.py
+      - pipeline/scene.py
+      - pipeline/terrain
+      - pipeline/files.py
+      - pipeline/hashing.py
+      - assets/go2.xml
+    params:
+      - env
+      - teacher
+      - evaluate
+    outs:
+      - data/recordings/evaluation
+      - reports/evaluation:
+          cache: false
+    metrics:
+      - reports/metrics.json:
+          cache: false
+  ablate:
+    matrix:
+      schedule: ${ablate.schedules}
+      ent_coef: ${ablate.ent_coefs}
+      seed: ${ablate.seeds}
+    cmd: quadrl ablate --params params.yaml --schedule ${item.schedule} --ent-coef ${item.ent_coef} --seed ${item.seed} --terrain data/terrain --out data/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed} --checkpoints data/checkpoints/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed}
+    deps:
+      - data/terrain
+      - stages/ablate.py
+      - stages/common.py
+      - pipeline/params
+      - pipeline/env
+      - pipeline/evaluation
+      - pipeline/teacher
+      - pipeline/robot.py
+      - pipeline/scene.py
+      - pipeline/terrain
+      - pipeline/files.py
+      - pipeline/hashing.py
+      - assets/go2.xml
+    params:
+      - env
+      - teacher
+      - ablate.total_timesteps
+      - ablate.eval_episodes
+    outs:
+      - data/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed}
+      - data/checkpoints/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed}:
+          persist: true
+          cache: false
+  report:
+    cmd: quadrl report --params params.yaml --reports reports --rollouts data/rollouts --ablation data/ablate
+    deps:
+      - reports/terrain
+      - reports/teacher/training.csv
+      - reports/teacher/metrics.json
+      - reports/student/training.csv
+      - reports/student/metrics.json
+      - reports/metrics.json
+      - reports/evaluation
+      - data/rollouts/manifest.json
+      - data/ablate
+      - stages/report.py
+      - stages/common.py
+      - pipeline/reporting
+      - pipeline/params
+    params:
+      - env
+      - teacher
+      - student
+      - ablate
+    outs:
+      - reports/README.md:
+          cache: false
+      - reports/figures:
+          cache: false
+      - reports/ablation/runs.csv:
+          cache: false
+      - reports/ablation/summary.csv:
+          cache: false
+    plots:
+      - reports/ablation/curves:
+          cache: false
+          x: timesteps
+          y: mean_return
+
 plots:
   - teacher_return:
       title: Teacher mean episode return

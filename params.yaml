@@ -35,3 +35,13 @@ student:
   seed: 0
   imu: true
   dagger_rounds: 3
+evaluate:
+  seed: 30000
+  episodes: 16
+ablate:
+  # dvc.yaml expands the ablation matrix from these three lists (one `ablate@...` stage per combination).
+  schedules: [fixed, adaptive]
+  ent_coefs: [0.0, 0.01]
+  seeds: [0, 1]
+  total_timesteps: 1000000
+  eval_episodes: 8

@@ -2,8 +2,12 @@
 
 import typer
 
+from stages.ablate import ablate
 from stages.bench import bench
+from stages.evaluate import evaluate
 from stages.params_tool import params
+from stages.record import record
+from stages.report import report
 from stages.rollouts import rollouts
 from stages.student import student
 from stages.teacher import teacher
@@ -20,6 +24,10 @@ app.command(help="Generate the curriculum terrains (stage `terrain`).")(terrain)
 app.command(help="Train the PPO teacher with privileged observations (stage `teacher`).")(teacher)
 app.command(help="Record the teacher on every level (stage `rollouts`).")(rollouts)
 app.command(help="Train the proprioceptive student by BC and DAgger (stage `student`).")(student)
+app.command(help="Evaluate teacher and student on every level, with Rerun recordings (stage `evaluate`).")(evaluate)
+app.command(help="Train and evaluate one teacher variant of the ablation matrix (stage `ablate`).")(ablate)
+app.command(help="Write reports/README.md from the stage outputs (stage `report`).")(report)
+app.command(help="Record one policy on one level as a Rerun file (a tool, not a stage).")(record)
 app.command(help="Print the validated, fully defaulted parameters.")(params)
 app.command(help="Benchmark simulation and PPO throughput (a tool, not a stage).")(bench)
 

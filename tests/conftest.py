@@ -15,7 +15,7 @@ TINY_PARAMS = {
         "checkpoint_every": 64,
         "log_every": 1,
         "eval_episodes": 2,
-        "ppo": {"n_steps": 16, "num_minibatches": 2},
+        "ppo": {"n_steps": 16, "num_minibatches": 2, "ent_coef": 0.01},
         "policy": {"actor_hidden": [16], "critic_hidden": [16]},
     },
     "rollouts": {"num_envs": 2, "steps_per_level": 12},
@@ -23,8 +23,14 @@ TINY_PARAMS = {
         "history_steps": 6, "encoder_channels": 8, "head_hidden": [16], "batch_size": 32, "bc_epochs": 2,
         "dagger_rounds": 1, "dagger_steps_per_level": 6, "dagger_epochs": 1,
     },
+    "evaluate": {"episodes": 2, "recording_mesh_vertices": 400},
+    "ablate": {
+        "schedules": ["fixed", "adaptive"], "ent_coefs": [0.0, 0.01], "seeds": [0], "total_timesteps": 64,
+        "eval_episodes": 1,
+    },
 }
-"""Every stage in seconds: small terrains, 4 robots, 0.4 s episodes, 256 teacher steps."""
+"""Every stage in seconds: small terrains, 4 robots, 0.4 s episodes, 256 teacher steps, and a 2 x 2 x 1
+ablation matrix of one PPO iteration (64 steps) per variant."""
 
 
 @pytest.fixture

@@ -15,11 +15,11 @@ from tests.conftest import REPO_ROOT, TINY_PARAMS
 BIN = Path(sys.executable).parent
 
 
-def _run(args: list[str], cwd: Path) -> str:
+def _run(args: list[str], cwd: Path, stdout_only: bool = False) -> str:
     env = {**os.environ, "PATH": f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}"}
     result = subprocess.run(args, cwd=cwd, env=env, capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, f"{' '.join(args)} failed:\n{result.stdout}\n{result.stderr}"
-    return result.stdout + result.stderr
+    return result.stdout if stdout_only else result.stdout + result.stderr
 
 
 @pytest.fixture(scope="module")
@@ -57,6 +57,39 @@ def test_dvc_repro_runs_then_is_up_to_date(repo_copy: Path):
     assert (repo_copy / "data" / "student" / "student_script.pt").is_file()
     student = json.loads((repo_copy / "reports" / "student" / "metrics.json").read_text())
     assert set(student["student_vs_teacher"]) == set(metrics["levels"])
+    evaluation = json.loads((repo_copy / "reports" / "metrics.json").read_text())
+    assert set(evaluation) == {"teacher", "student"}
+    for policy in evaluation.values():
+        assert set(policy) == set(metrics["levels"])
+        for level in policy.values():
+            assert {"success_rate", "fall_rate", "forward_velocity", "distance"} <= set(level)
+            assert len(level["contact_fraction"]) == 4
+    assert len(list((repo_copy / "data" / "recordings" / "evaluation").glob("*.rrd"))) == 8
+    variants = sorted(path.name for path in (repo_copy / "data" / "ablate").iterdir())
+    assert variants == ["adaptive-ent0.0-seed0", "adaptive-ent0.01-seed0", "fixed-ent0.0-seed0", "fixed-ent0.01-seed0"]
+    readme = (repo_copy / "reports" / "README.md").read_text()
+    for heading in ("## What was run", "## Teacher and student per level", "## Ablation", "## The seed document's claims"):
+        assert heading in readme
+    assert (repo_copy / "reports" / "figures" / "ablation_curves.png").stat().st_size > 1000
+    shown = _run(["dvc", "metrics", "show", "--json"], repo_copy)
+    assert "success_rate" in shown
     second = _run(["dvc", "repro"], repo_copy)
     assert "didn't change, skipping" in second
     assert "Running stage" not in second
+
+
+def test_dvc_exp_run_temp_with_a_set_param(repo_copy: Path):
+    """An ad-hoc ablation: `dvc exp run --temp -S` reruns the pipeline with one value changed."""
+    _run(["dvc", "repro"], repo_copy)
+    _run(["git", "-c", "user.email=t@t", "-c", "user.name=t", "add", "-A"], repo_copy)
+    _run(["git", "-c", "user.email=t@t", "-c", "user.name=t", "commit", "-qm", "results"], repo_copy)
+    before = (repo_copy / "params.yaml").read_text()
+    _run(["dvc", "exp", "run", "--temp", "-n", "no-entropy", "-S", "teacher.ppo.ent_coef=0.0"], repo_copy)
+    shown = json.loads(_run(["dvc", "exp", "show", "--json"], repo_copy, stdout_only=True))
+    experiments = [exp for commit in shown for exp in (commit.get("experiments") or [])]
+    named = [exp for exp in experiments if exp.get("name") == "no-entropy"]
+    assert named, f"experiment not listed: {shown}"
+    revision = named[0]["revs"][0]["data"]
+    assert revision["params"]["params.yaml"]["data"]["teacher"]["ppo"]["ent_coef"] == 0.0
+    assert "reports/metrics.json" in revision["metrics"]
+    assert (repo_copy / "params.yaml").read_text() == before  # --temp leaves the workspace alone

@@ -7,6 +7,7 @@ its seed and its actions.
 """
 
 import copy
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import mujoco
@@ -100,6 +101,8 @@ class LocomotionCore:
         self.noise_scales = proprio_noise_scales(params.observation)
         self.obs = np.zeros((n, self.layout.size), dtype=np.float32)
         self.measurements: Measurements | None = None
+        self.step_observers: list[Callable[["LocomotionCore", StepResult], None]] = []
+        """Called after every step with the core and the step's result, before any reset (evaluation traces)."""
         self.seed([seed + i for i in range(n)])
 
     # --- set-up ----------------------------------------------------------------------------------
@@ -221,7 +224,10 @@ class LocomotionCore:
         truncated = (self.episode_step >= self.params.episode_steps) & ~terminated
         self._accumulate(m, reward, terms)
         self.obs[:] = self._observe(m, np.arange(self.num_envs))
-        return StepResult(self.obs, reward, terminated, truncated, terms, failed)
+        result = StepResult(self.obs, reward, terminated, truncated, terms, failed)
+        for observer in self.step_observers:
+            observer(self, result)
+        return result
 
     def _measure(self) -> Measurements:
         self.measurements = measure(

@@ -11,11 +11,12 @@ from pydantic import Field, ValidationError
 
 from pipeline.params.base import StrictModel
 from pipeline.params.env import EnvParams
+from pipeline.params.evaluate import AblateParams, EvaluateParams
 from pipeline.params.student import RolloutsParams, StudentParams
 from pipeline.params.teacher import TeacherParams
 from pipeline.params.terrain import LEVEL_NAMES, LevelParams, TerrainParams
 
-__all__ = ["EnvParams", "TeacherParams", "LEVEL_NAMES", "LevelParams", "Params", "ParamsError", "TerrainParams", "load_params", "validate_params"]
+__all__ = ["AblateParams", "EnvParams", "EvaluateParams", "TeacherParams", "LEVEL_NAMES", "LevelParams", "Params", "ParamsError", "TerrainParams", "load_params", "validate_params"]
 
 
 class ParamsError(ValueError):
@@ -35,6 +36,10 @@ class Params(StrictModel):
     """Stage `rollouts`: teacher demonstrations on every level."""
     student: StudentParams = Field(default_factory=StudentParams)
     """Stage `student`: proprioceptive student by behaviour cloning and DAgger."""
+    evaluate: EvaluateParams = Field(default_factory=EvaluateParams)
+    """Stage `evaluate`: teacher and student per level, with Rerun recordings."""
+    ablate: AblateParams = Field(default_factory=AblateParams)
+    """Stage `ablate`: teacher variants over schedule x entropy coefficient x seed."""
 
 
 def _dotted(location: tuple) -> str:

@@ -1,6 +1,7 @@
 """The work of the `rollouts` and `student` stages."""
 
 import json
+import time
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,6 +33,7 @@ def teacher_model_hash(teacher_dir: Path) -> str:
 def run_rollouts(params: Params, teacher_dir: Path, terrain_dir: Path, out: Path) -> dict:
     """Record the teacher on every level of the training terrains; return the manifest."""
     torch.set_num_threads(1)
+    started = time.time()
     settings = params.rollouts
     env_params = params.env
     teacher = TeacherPolicy(teacher_dir, deterministic=settings.deterministic)
@@ -45,6 +47,7 @@ def run_rollouts(params: Params, teacher_dir: Path, terrain_dir: Path, out: Path
         "teacher_model_hash": teacher_model_hash(teacher_dir),
         "samples": rollouts.num_samples,
         "fall_rate_per_step": float(rollouts.terminated.mean()),
+        "wall_time_s": round(time.time() - started, 1),
     }
     return save_rollouts(out, rollouts, metadata)
 
@@ -74,6 +77,7 @@ def export_student(network: StudentNetwork, history: int, input_dim: int, folder
 def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_dir: Path, outputs: StudentOutputs) -> dict:
     """Behaviour cloning, DAgger, export, and the per-level comparison with the teacher."""
     torch.set_num_threads(1)
+    started = time.time()
     settings = params.student
     env_params = params.env
     layout = ObservationLayout(env_params.observation)
@@ -124,6 +128,7 @@ def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_d
             "fall_rate_gap": s["fall_rate"] - t["fall_rate"],
         }
     metrics = {"levels": results, "student_vs_teacher": comparison, "dagger_rounds": settings.dagger_rounds,
-               "imu": settings.imu, "samples": int(sum(seg.num_samples for seg in dataset.segments))}
+               "imu": settings.imu, "samples": int(sum(seg.num_samples for seg in dataset.segments)),
+               "wall_time_s": round(time.time() - started, 1)}
     atomic_write_text(outputs.metrics, json.dumps(metrics, indent=2) + "\n")
     return metrics

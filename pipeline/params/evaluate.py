@@ -1,0 +1,51 @@
+"""Parameters of the `evaluate` and `ablate` stages."""
+
+from typing import Literal, Self
+
+from pydantic import Field, model_validator
+
+from pipeline.params.base import StrictModel
+
+
+class EvaluateParams(StrictModel):
+    """Teacher and student on every level of the evaluation terrains (stage `evaluate`)."""
+
+    seed: int = Field(30_000, ge=0)
+    """Seed of the evaluation robots' random streams (level k uses seed + k)."""
+    episodes: int = Field(16, ge=1)
+    """Episodes per policy and level (one robot each, run side by side)."""
+    record: bool = True
+    """Write one Rerun recording per policy and level (the first episode)."""
+    recording_mesh_vertices: int = Field(6_000, ge=4)
+    """Vertex budget of the terrain mesh in each recording (keeps files small enough to share)."""
+
+
+class AblateParams(StrictModel):
+    """The teacher ablation matrix (stage `ablate`): schedule x entropy coefficient x seed.
+
+    `dvc.yaml` expands its matrix from `schedules`, `ent_coefs` and `seeds`; each variant is the default
+    teacher with those three values and the reduced budget below.
+    """
+
+    schedules: tuple[Literal["fixed", "linear", "adaptive"], ...] = ("fixed", "adaptive")
+    """Learning rate schedules to compare."""
+    ent_coefs: tuple[float, ...] = (0.0, 0.01)
+    """Entropy coefficients to compare."""
+    seeds: tuple[int, ...] = (0, 1)
+    """Training seeds of every variant."""
+    total_timesteps: int = Field(1_000_000, ge=1)
+    """Environment steps per variant (reduced from the teacher's budget)."""
+    eval_episodes: int = Field(8, ge=1)
+    """Episodes per level when each variant is evaluated."""
+
+    @model_validator(mode="after")
+    def _non_empty_and_distinct(self) -> Self:
+        for name in ("schedules", "ent_coefs", "seeds"):
+            values = getattr(self, name)
+            if not values:
+                raise ValueError(f"{name} must list at least one value")
+            if len(set(values)) != len(values):
+                raise ValueError(f"{name} lists a value twice: {list(values)}")
+        if any(value < 0 for value in self.ent_coefs) or any(value < 0 for value in self.seeds):
+            raise ValueError("ent_coefs and seeds must be >= 0")
+        return self

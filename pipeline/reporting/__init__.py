@@ -1,0 +1,1 @@
+"""Tables, figures and the generated reports/README.md."""

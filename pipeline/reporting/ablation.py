@@ -1,0 +1,81 @@
+"""The ablation matrix's variants, read back from their folders and aggregated over seeds."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from pipeline.teacher.ablation import SUMMARY_FILE
+from pipeline.teacher.train import read_log
+
+RUN_COLUMNS = ("variant", "schedule", "ent_coef", "seed", "timesteps", "wall_time_s", "peak_return",
+               "final_return", "final_value_loss", "final_learning_rate", "hardest_level_success", "mean_success")
+COMPARED = ("peak_return", "final_return", "final_value_loss", "hardest_level_success", "mean_success")
+"""Columns summarized as mean and spread over seeds."""
+
+
+class AblationError(ValueError):
+    """An ablation folder that is missing or incomplete."""
+
+
+def load_runs(folder: Path) -> pd.DataFrame:
+    """One row per variant folder under `folder` (each must hold metrics.json from `quadrl ablate`)."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise AblationError(f"{folder}: no ablation folder (run the `ablate` stage first)")
+    rows = []
+    for variant in sorted(path for path in folder.iterdir() if path.is_dir()):
+        summary_path = variant / SUMMARY_FILE
+        if not summary_path.is_file():
+            raise AblationError(f"{summary_path}: missing (the variant did not finish; rerun `dvc repro`)")
+        summary = json.loads(summary_path.read_text())
+        missing = [key for key in RUN_COLUMNS if key not in summary]
+        if missing:
+            raise AblationError(f"{summary_path}: missing keys {missing}")
+        rows.append({key: summary[key] for key in RUN_COLUMNS})
+    if not rows:
+        raise AblationError(f"{folder}: no variant folders")
+    return pd.DataFrame(rows)
+
+
+def summarize_runs(runs: pd.DataFrame) -> pd.DataFrame:
+    """Per (schedule, ent_coef): seeds, and mean / std / min / max of every compared column."""
+    grouped = runs.groupby(["schedule", "ent_coef"], sort=True)
+    table = grouped.size().rename("seeds").to_frame()
+    for column in COMPARED:
+        stats = grouped[column].agg(["mean", "std", "min", "max"])
+        stats.columns = [f"{column}_{stat}" for stat in stats.columns]
+        table = table.join(stats)
+    return table.reset_index()
+
+
+def training_curves(folder: Path, runs: pd.DataFrame) -> dict[tuple[str, float], pd.DataFrame]:
+    """Per (schedule, ent_coef): mean_return per logged step (rows: timesteps; columns: one per seed)."""
+    curves: dict[tuple[str, float], pd.DataFrame] = {}
+    for (schedule, ent_coef), group in runs.groupby(["schedule", "ent_coef"], sort=True):
+        columns = {}
+        for _, run in group.iterrows():
+            log = read_log(Path(folder) / run["variant"] / "training.csv")
+            columns[f"seed{run['seed']}"] = pd.Series(
+                [row["mean_return"] for row in log], index=[int(row["timesteps"]) for row in log]
+            )
+        curves[(schedule, float(ent_coef))] = pd.DataFrame(columns).sort_index()
+    return curves
+
+
+def curve_file_name(schedule: str, ent_coef: float) -> str:
+    return f"{schedule}-ent{ent_coef}.csv"
+
+
+def curve_table(curve: pd.DataFrame) -> pd.DataFrame:
+    """timesteps, mean and spread over seeds (for DVC plots)."""
+    return pd.DataFrame(
+        {"timesteps": curve.index, "mean_return": curve.mean(axis=1).to_numpy(),
+         "min_return": curve.min(axis=1).to_numpy(), "max_return": curve.max(axis=1).to_numpy()}
+    )
+
+
+def mean_and_spread(values: np.ndarray) -> tuple[float, float]:
+    values = np.asarray(values, dtype=float)
+    return float(values.mean()), float(values.std(ddof=1)) if len(values) > 1 else 0.0

@@ -1,0 +1,112 @@
+"""Report figures (matplotlib, Agg backend), each written atomically as a PNG."""
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from pipeline.files import atomic_path  # noqa: E402
+from pipeline.params import LEVEL_NAMES  # noqa: E402
+
+POLICY_COLORS = {"teacher": "#1f77b4", "student": "#ff7f0e"}
+
+
+def _save(figure: plt.Figure, path: Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.tight_layout()
+    with atomic_path(path) as temporary:
+        figure.savefig(temporary, dpi=110, format="png")
+    plt.close(figure)
+    return path
+
+
+def teacher_training(log: pd.DataFrame, path: Path) -> Path:
+    """Return, forward velocity, fall rate and curriculum levels against environment steps."""
+    figure, axes = plt.subplots(2, 2, figsize=(10, 6.5), sharex=True)
+    steps = log["timesteps"] / 1e6
+    panels = [("mean_return", "mean episode return"), ("forward_velocity", "forward velocity (m/s)"),
+              ("fall_rate", "fall rate (episodes ending in a fall)")]
+    for axis, (column, title) in zip(axes.flat, panels, strict=False):
+        axis.plot(steps, log[column], lw=1)
+        axis.set_title(title)
+        axis.grid(alpha=0.3)
+    curriculum = axes.flat[3]
+    levels = [f"level_{name}" for name in LEVEL_NAMES if f"level_{name}" in log]
+    curriculum.stackplot(steps, *[log[column] for column in levels], labels=[c[6:] for c in levels], alpha=0.8)
+    curriculum.set_title("robots per curriculum level")
+    curriculum.legend(loc="upper left", fontsize=8)
+    for axis in axes[1]:
+        axis.set_xlabel("environment steps (millions)")
+    return _save(figure, path)
+
+
+def student_training(log: pd.DataFrame, path: Path) -> Path:
+    """Action MSE to the teacher per epoch, with the DAgger rounds marked."""
+    figure, axis = plt.subplots(figsize=(8, 4))
+    epochs = np.arange(1, len(log) + 1)
+    for column in ("train_action_mse", "validation_action_mse"):
+        if column in log:
+            axis.plot(epochs, log[column], label=column.replace("_", " "))
+    if "phase" in log:
+        starts = [i for i in range(1, len(log)) if log["phase"].iloc[i] != log["phase"].iloc[i - 1]]
+        for start in starts:
+            axis.axvline(start + 0.5, color="grey", lw=0.8, ls="--")
+    axis.set_yscale("log")
+    axis.set_xlabel("epoch (dashed: a DAgger round adds student-visited states)")
+    axis.set_ylabel("action MSE")
+    axis.legend()
+    axis.grid(alpha=0.3)
+    return _save(figure, path)
+
+
+def teacher_vs_student(metrics: dict, path: Path) -> Path:
+    """Distance, success rate and forward velocity per level, teacher beside student."""
+    figure, axes = plt.subplots(1, 3, figsize=(12, 3.8))
+    x = np.arange(len(LEVEL_NAMES))
+    for axis, (key, title) in zip(axes, [("distance", "distance per episode (m)"), ("success_rate", "success rate"),
+                                         ("forward_velocity", "forward velocity (m/s)")], strict=True):
+        for k, policy in enumerate(("teacher", "student")):
+            values = [metrics[policy][level][key] for level in LEVEL_NAMES]
+            axis.bar(x + (k - 0.5) * 0.38, values, 0.38, label=policy, color=POLICY_COLORS[policy])
+        axis.set_xticks(x, [name.replace("_", "\n") for name in LEVEL_NAMES], fontsize=8)
+        axis.set_title(title)
+        axis.grid(axis="y", alpha=0.3)
+    axes[0].legend()
+    return _save(figure, path)
+
+
+def ablation_curves(curves: dict[tuple[str, float], pd.DataFrame], path: Path) -> Path:
+    """Mean return against steps per (schedule, entropy), mean over seeds with the min-max band."""
+    figure, axis = plt.subplots(figsize=(8, 4.5))
+    for (schedule, ent_coef), curve in curves.items():
+        steps = curve.index.to_numpy() / 1e6
+        smooth = curve.rolling(10, min_periods=1).mean()
+        line, = axis.plot(steps, smooth.mean(axis=1), label=f"{schedule}, c2={ent_coef:g} ({curve.shape[1]} seeds)",
+                          ls="-" if schedule == "adaptive" else "--")
+        axis.fill_between(steps, smooth.min(axis=1), smooth.max(axis=1), color=line.get_color(), alpha=0.15)
+    axis.set_xlabel("environment steps (millions)")
+    axis.set_ylabel("mean episode return (10-iteration average)")
+    axis.legend(fontsize=8)
+    axis.grid(alpha=0.3)
+    return _save(figure, path)
+
+
+def ablation_bars(summary: pd.DataFrame, path: Path) -> Path:
+    """Final return and success rates per variant group: mean over seeds, bars from min to max."""
+    figure, axes = plt.subplots(1, 3, figsize=(12, 3.8))
+    labels = [f"{row.schedule}\nc2={row.ent_coef:g}" for row in summary.itertuples()]
+    x = np.arange(len(summary))
+    for axis, (column, title) in zip(axes, [("final_return", "final return"), ("mean_success", "success, mean of levels"),
+                                            ("hardest_level_success", "success, hardest level")], strict=True):
+        mean = summary[f"{column}_mean"].to_numpy()
+        low, high = mean - summary[f"{column}_min"].to_numpy(), summary[f"{column}_max"].to_numpy() - mean
+        axis.bar(x, mean, 0.6, yerr=[low, high], capsize=4, color="#8c9fcb")
+        axis.set_xticks(x, labels, fontsize=8)
+        axis.set_title(title)
+        axis.grid(axis="y", alpha=0.3)
+    return _save(figure, path)

@@ -1,0 +1,156 @@
+"""Rerun recording of one evaluation episode: terrain, robot bodies, foot forces and trajectories, plots.
+
+Entity paths (all on the `sim_time` timeline, seconds):
+- `world/terrain`: the level's heightfield mesh (static);
+- `world/robot/<body>`: one transform per body and control step; its primitive shapes are static children
+  (`.../boxes`, `.../cylinders`, `.../spheres`) in the body frame;
+- `world/feet/<foot>/force`: ground reaction force on each foot as an arrow (`FORCE_ARROW_SCALE` m per N);
+- `world/feet/<foot>/trajectory`: the foot's path over the whole episode (static line strip);
+- `plots/forward_velocity`, `plots/reward_terms/<term>`, `plots/joint_torque/<joint>`,
+  `plots/joint_position/<joint>`: time series.
+A default blueprint puts the 3-D view beside the plots.
+"""
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from pipeline import robot
+from pipeline.evaluation.trace import EpisodeTrace
+from pipeline.terrain.heightfield import Heightfield
+from pipeline.viz.meshes import heightfield_mesh
+
+TIMELINE = "sim_time"
+FORCE_ARROW_SCALE = 0.003
+"""Arrow length per newton of foot force, m/N (the robot's weight, ~150 N, is 0.45 m)."""
+FOOT_NAMES = ("FL", "FR", "RL", "RR")
+
+
+def episode_blueprint() -> rrb.Blueprint:
+    """3-D scene on the left, velocity, reward terms and joint plots on the right."""
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial3DView(name="robot and terrain", origin="/world"),
+            rrb.Vertical(
+                rrb.TimeSeriesView(name="forward velocity (m/s)", origin="/plots/forward_velocity"),
+                rrb.TimeSeriesView(name="reward terms (weighted)", origin="/plots/reward_terms"),
+                rrb.Tabs(
+                    rrb.TimeSeriesView(name="joint torque (N m)", origin="/plots/joint_torque"),
+                    rrb.TimeSeriesView(name="joint position (rad)", origin="/plots/joint_position"),
+                ),
+            ),
+            column_shares=[3, 2],
+        ),
+        collapse_panels=True,
+    )
+
+
+def _robot_body_ids(model: mujoco.MjModel) -> list[int]:
+    """Bodies that carry at least one robot geom (the terrain belongs to the world body)."""
+    return sorted({int(b) for b in model.geom_bodyid if b != 0})
+
+
+def _wxyz_to_xyzw(quat: np.ndarray) -> np.ndarray:
+    return np.concatenate([quat[..., 1:], quat[..., :1]], axis=-1)
+
+
+def log_robot_shapes(recording: rr.RecordingStream, model: mujoco.MjModel, root: str = "world/robot") -> list[str]:
+    """Static primitive shapes of every robot body, in body frames; returns the body entity paths."""
+    paths = []
+    for body in _robot_body_ids(model):
+        path = f"{root}/{mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body)}"
+        geoms = np.flatnonzero(model.geom_bodyid == body)
+        colors = (np.clip(model.geom_rgba[geoms], 0, 1) * 255).astype(np.uint8)
+        kinds = model.geom_type[geoms]
+        pos, quat, size = model.geom_pos[geoms], _wxyz_to_xyzw(model.geom_quat[geoms]), model.geom_size[geoms]
+        for kind, entity, make in (
+            (mujoco.mjtGeom.mjGEOM_BOX, "boxes", lambda k: rr.Boxes3D(
+                half_sizes=size[k], centers=pos[k], quaternions=quat[k], colors=colors[k], fill_mode="solid")),
+            (mujoco.mjtGeom.mjGEOM_CYLINDER, "cylinders", lambda k: rr.Cylinders3D(
+                lengths=2 * size[k, 1], radii=size[k, 0], centers=pos[k], quaternions=quat[k], colors=colors[k])),
+            (mujoco.mjtGeom.mjGEOM_CAPSULE, "capsules", lambda k: rr.Capsules3D(
+                lengths=2 * size[k, 1], radii=size[k, 0],
+                translations=pos[k] - _axis_z(quat[k]) * size[k, 1:2], quaternions=quat[k], colors=colors[k])),
+            (mujoco.mjtGeom.mjGEOM_SPHERE, "spheres", lambda k: rr.Ellipsoids3D(
+                half_sizes=np.repeat(size[k, :1], 3, axis=1), centers=pos[k], colors=colors[k], fill_mode="solid")),
+        ):
+            selected = kinds == kind
+            if selected.any():
+                recording.log(f"{path}/{entity}", make(selected), static=True)
+        paths.append(path)
+    return paths
+
+
+def _axis_z(quat_xyzw: np.ndarray) -> np.ndarray:
+    """(K, 3) the z axis of each rotation (capsules extend along +z from their first cap)."""
+    x, y, z, w = quat_xyzw.T
+    return np.stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], axis=1)
+
+
+def body_poses(model: mujoco.MjModel, qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """World positions (T, B, 3) and xyzw quaternions (T, B, 4) of the robot bodies at each qpos (T, nq)."""
+    data = mujoco.MjData(model)
+    bodies = _robot_body_ids(model)
+    positions = np.empty((len(qpos), len(bodies), 3))
+    quaternions = np.empty((len(qpos), len(bodies), 4))
+    for t, q in enumerate(qpos):
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        positions[t], quaternions[t] = data.xpos[bodies], _wxyz_to_xyzw(data.xquat[bodies])
+    return positions, quaternions
+
+
+def _series(recording: rr.RecordingStream, entity: str, times: rr.TimeColumn, values: np.ndarray) -> None:
+    recording.send_columns(entity, indexes=[times], columns=rr.Scalars.columns(scalars=np.asarray(values, float)))
+
+
+def record_episode(
+    path: Path, trace: EpisodeTrace, field: Heightfield, model: mujoco.MjModel, title: str, mesh_vertices: int
+) -> Path:
+    """Write `trace` (an episode on `field`, simulated with `model`) to the Rerun file `path`."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_name(path.name + ".partial")
+    recording = rr.RecordingStream("quadrl", recording_id=title, send_properties=False)
+    recording.save(str(temporary), default_blueprint=episode_blueprint())
+    recording.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    recording.log("world/terrain", rr.Mesh3D(**heightfield_mesh(field, mesh_vertices)), static=True)
+    recording.log("description", rr.TextDocument(_describe(trace, title)), static=True)
+    times = rr.TimeColumn(TIMELINE, duration=trace.sim_time)
+    positions, quaternions = body_poses(model, trace.qpos)
+    for k, body_path in enumerate(log_robot_shapes(recording, model)):
+        recording.send_columns(
+            body_path, indexes=[times],
+            columns=rr.Transform3D.columns(translation=positions[:, k], quaternion=quaternions[:, k]),
+        )
+    for k, foot in enumerate(FOOT_NAMES):
+        recording.send_columns(
+            f"world/feet/{foot}/force", indexes=[times],
+            columns=rr.Arrows3D.columns(
+                origins=trace.foot_position[:, k], vectors=trace.foot_force[:, k] * FORCE_ARROW_SCALE
+            ),
+        )
+        recording.log(f"world/feet/{foot}/trajectory", rr.LineStrips3D([trace.foot_position[:, k]], radii=0.004),
+                      static=True)
+    _series(recording, "plots/forward_velocity", times, trace.forward_velocity)
+    for k, name in enumerate(trace.term_names):
+        _series(recording, f"plots/reward_terms/{name}", times, trace.terms[:, k])
+    for k, joint in enumerate(robot.ACTUATOR_NAMES):
+        _series(recording, f"plots/joint_torque/{joint}", times, trace.joint_torque[:, k])
+        _series(recording, f"plots/joint_position/{joint}", times, trace.joint_position[:, k])
+    recording.flush()
+    recording.disconnect()
+    temporary.replace(path)
+    return path
+
+
+def _describe(trace: EpisodeTrace, title: str) -> str:
+    outcome = "fell" if trace.fell else "walked the whole episode"
+    return (
+        f"# {title}\n\nLevel `{trace.level}`: {outcome} after {trace.steps * trace.control_dt:.1f} s, "
+        f"{trace.summary['distance']:.1f} m forward at {trace.forward_velocity.mean():.2f} m/s on average.\n\n"
+        f"Arrows: ground reaction force on each foot ({FORCE_ARROW_SCALE * 1000:.0f} mm per N)."
+    )

@@ -1,0 +1,46 @@
+"""`quadrl evaluate`: teacher and student on every evaluation level; metrics, tables, Rerun recordings."""
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from pipeline.evaluation.run import EvaluateOutputs, run_evaluation
+from pipeline.terrain.store import TerrainFileError
+from stages.common import ParamsOption, load_params_or_exit
+
+
+def evaluate(
+    params: ParamsOption = Path("params.yaml"),
+    teacher: Annotated[Path, typer.Option(help="Output folder of the teacher stage.")] = Path("data/teacher"),
+    student: Annotated[Path, typer.Option(help="Output folder of the student stage.")] = Path("data/student"),
+    terrain: Annotated[Path, typer.Option(help="Output folder of the terrain stage.")] = Path("data/terrain"),
+    metrics: Annotated[Path, typer.Option(help="{policy: {level: {metric}}} (DVC metrics).")] = Path(
+        "reports/metrics.json"
+    ),
+    table: Annotated[Path, typer.Option(help="Folder for metrics.csv, metrics.md and run.json.")] = Path(
+        "reports/evaluation"
+    ),
+    recordings: Annotated[Path, typer.Option(help="Folder for one Rerun file per policy and level.")] = Path(
+        "data/recordings/evaluation"
+    ),
+) -> None:
+    """Run both policies with fixed seeds on every level of the evaluation terrains."""
+    loaded = load_params_or_exit(params)
+    outputs = EvaluateOutputs(metrics, table / "metrics.csv", table / "metrics.md", table / "run.json", recordings)
+    try:
+        result = run_evaluation(loaded, teacher, student, terrain, outputs)
+    except (FileNotFoundError, TerrainFileError) as error:
+        typer.echo(f"error: {error}", err=True)
+        raise typer.Exit(code=1) from None
+    for policy, levels in result["metrics"].items():
+        for level, m in levels.items():
+            typer.echo(
+                f"  {policy:<8} {level:<14} success {m['success_rate']:4.2f}  v {m['forward_velocity']:5.2f} m/s  "
+                f"distance {m['distance']:5.1f} m"
+            )
+    sizes = result["run"]["recording_bytes"]
+    if sizes:
+        typer.echo(f"  {len(sizes)} recordings in {recordings}, {min(sizes.values()) / 1e6:.1f}-"
+                   f"{max(sizes.values()) / 1e6:.1f} MB each")
+    typer.echo(f"evaluate: {result['run']['wall_time_s'] / 60:.1f} min")

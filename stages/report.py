@@ -1,0 +1,40 @@
+"""`quadrl report`: write reports/README.md, its figures and the ablation tables from the stage outputs."""
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from pipeline.reporting.ablation import AblationError
+from pipeline.reporting.readme import ReportInputError, ReportInputs, ReportOutputs, build_report
+from stages.common import ParamsOption, load_params_or_exit
+
+
+def report(
+    params: ParamsOption = Path("params.yaml"),
+    reports: Annotated[Path, typer.Option(help="The reports folder the other stages wrote into.")] = Path("reports"),
+    rollouts: Annotated[Path, typer.Option(help="Output folder of the rollouts stage.")] = Path("data/rollouts"),
+    ablation: Annotated[Path, typer.Option(help="Folder of the ablation variants (one subfolder each).")] = Path(
+        "data/ablate"
+    ),
+) -> None:
+    """Render the report: what was run, teacher and student per level, the ablation, the claims."""
+    loaded = load_params_or_exit(params)
+    inputs = ReportInputs(
+        terrain_previews=reports / "terrain",
+        teacher_log=reports / "teacher" / "training.csv",
+        teacher_metrics=reports / "teacher" / "metrics.json",
+        rollouts_manifest=rollouts / "manifest.json",
+        student_log=reports / "student" / "training.csv",
+        student_metrics=reports / "student" / "metrics.json",
+        evaluation_metrics=reports / "metrics.json",
+        evaluation_run=reports / "evaluation" / "run.json",
+        ablation=ablation,
+    )
+    outputs = ReportOutputs(readme=reports / "README.md", figures=reports / "figures", ablation_tables=reports / "ablation")
+    try:
+        path = build_report(loaded, inputs, outputs)
+    except (ReportInputError, AblationError) as error:
+        typer.echo(f"error: {error}", err=True)
+        raise typer.Exit(code=1) from None
+    typer.echo(f"report: {path}")
