@@ -1,0 +1,105 @@
+"""Evaluation traces and metrics: hand-built episodes with known answers, and traces of real episodes."""
+
+import numpy as np
+import pytest
+from env_fixtures import env_params, terrains  # noqa: F401
+
+from pipeline.evaluation.metrics import (
+    GRAVITY, discounted_returns, episode_metrics, level_metrics, mechanical_power, value_errors,
+)
+from pipeline.evaluation.trace import EpisodeTrace, collect_traces
+
+DT = 0.02
+
+
+def hand_built_trace(steps: int = 10, fell: bool = False, distance: float = 2.0, value=None) -> EpisodeTrace:
+    """Constant torque 2 N*m and velocity 3 rad/s on every joint, feet FL FR always down, RL RR never."""
+    contact = np.zeros((steps, 4), bool)
+    contact[:, :2] = True
+    return EpisodeTrace(
+        level="flat", control_dt=DT, term_names=["speed", "effort"],
+        summary={"distance": distance, "fell": fell},
+        reward=np.full(steps, 0.5), terms=np.tile([0.75, -0.25], (steps, 1)),
+        forward_velocity=np.linspace(0.0, 2.0, steps), joint_torque=np.full((steps, 12), 2.0),
+        joint_velocity=np.full((steps, 12), -3.0), joint_position=np.zeros((steps, 12)),
+        foot_position=np.zeros((steps, 4, 3)), foot_force=np.zeros((steps, 4, 3)), foot_contact=contact,
+        qpos=np.zeros((steps, 19)), value=value,
+    )
+
+
+def test_discounted_returns_match_the_closed_form():
+    returns = discounted_returns(np.ones(3), gamma=0.5, bootstrap=8.0)
+    np.testing.assert_allclose(returns, [1 + 0.5 + 0.25 + 0.125 * 8, 1 + 0.5 + 0.25 * 8, 1 + 0.5 * 8])
+
+
+def test_episode_metrics_of_a_hand_built_episode():
+    trace = hand_built_trace()
+    np.testing.assert_allclose(mechanical_power(trace), np.full(10, 12 * 6.0))
+    metrics = episode_metrics(trace)
+    assert metrics["forward_velocity"] == pytest.approx(1.0)
+    assert metrics["reward_terms"] == pytest.approx({"speed": 0.75, "effort": -0.25})
+    assert metrics["mean_squared_torque"] == pytest.approx(4.0)
+    assert metrics["mechanical_work"] == pytest.approx(72.0 * 10 * DT)
+    assert metrics["contact_fraction"] == [1.0, 1.0, 0.0, 0.0]
+
+
+def test_level_metrics_pool_episodes_and_cost_of_transport():
+    traces = [hand_built_trace(fell=True, distance=1.0), hand_built_trace(distance=3.0)]
+    metrics = level_metrics(traces, mass=10.0)
+    assert metrics["success_rate"] == 0.5 and metrics["fall_rate"] == 0.5
+    assert metrics["distance"] == pytest.approx(2.0)
+    assert metrics["mechanical_power"] == pytest.approx(72.0)
+    assert metrics["cost_of_transport"] == pytest.approx(2 * 72.0 * 10 * DT / (10.0 * GRAVITY * 4.0))
+    assert metrics["episode_length_s"] == pytest.approx(10 * DT)
+
+
+def test_no_cost_of_transport_without_forward_progress():
+    assert level_metrics([hand_built_trace(distance=-1.0)], mass=10.0)["cost_of_transport"] is None
+
+
+def test_level_metrics_refuse_no_episodes():
+    with pytest.raises(ValueError, match="at least one episode"):
+        level_metrics([], mass=1.0)
+
+
+def test_value_errors_are_zero_for_a_perfect_critic_and_grow_with_bias():
+    exact = discounted_returns(np.full(10, 0.5), 0.9)
+    perfect = value_errors([hand_built_trace(value=exact)], 0.9, lambda r: r)
+    assert perfect["value_l2_error"] == pytest.approx(0.0, abs=1e-12)
+    assert perfect["value_explained_variance"] == pytest.approx(1.0)
+    biased = value_errors([hand_built_trace(value=exact + 2.0)], 0.9, lambda r: r)
+    assert biased["value_l2_error"] == pytest.approx(4.0)
+
+
+def test_value_errors_need_values():
+    with pytest.raises(ValueError, match="value function"):
+        value_errors([hand_built_trace()], 0.9, lambda r: r)
+
+
+def _traces(terrains, seed: int = 7):  # noqa: F811
+    params = env_params(termination={"episode_length_s": 0.3})
+    return collect_traces(lambda obs: np.zeros((len(obs), 12)), params, terrains, "hills_rough", 3, seed,
+                          value_function=lambda obs: obs[:, 0].astype(float))
+
+
+def test_traces_of_real_episodes_have_consistent_shapes_and_agree_with_the_env(terrains):  # noqa: F811
+    traces = _traces(terrains)
+    assert len(traces) == 3
+    for trace in traces:
+        steps = trace.steps
+        assert steps == 15 and trace.qpos.shape == (steps, 19) and trace.foot_force.shape == (steps, 4, 3)
+        assert trace.value.shape == (steps,) and trace.terms.shape == (steps, len(trace.term_names))
+        for name in ("reward", "terms", "joint_torque", "foot_position", "qpos", "value"):
+            assert np.all(np.isfinite(getattr(trace, name))), name
+        np.testing.assert_allclose(trace.terms.sum(axis=1), trace.reward, atol=1e-6)
+        assert trace.reward.sum() == pytest.approx(trace.summary["r"], abs=1e-5)
+        assert trace.forward_velocity.mean() == pytest.approx(trace.summary["forward_velocity"], abs=1e-9)
+        np.testing.assert_allclose(trace.foot_contact.mean(0), trace.summary["contact_fraction"])
+        assert trace.bootstrap_value != 0.0  # cut off by the time limit: bootstrapped from the critic
+
+
+def test_traces_are_deterministic_under_a_seed(terrains):  # noqa: F811
+    first, second = _traces(terrains), _traces(terrains)
+    for a, b in zip(first, second, strict=True):
+        np.testing.assert_array_equal(a.qpos, b.qpos)
+        np.testing.assert_array_equal(a.reward, b.reward)

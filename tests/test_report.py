@@ -1,0 +1,163 @@
+"""The report: tables, claim verdicts, ablation aggregation, and a README rendered from tiny stage outputs."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from pipeline.params import LEVEL_NAMES, validate_params
+from pipeline.reporting.ablation import AblationError, load_runs, summarize_runs
+from pipeline.reporting.claims import compare, student_near_teacher
+from pipeline.reporting.readme import ReportInputError, ReportInputs, ReportOutputs, build_report
+from pipeline.reporting.tables import markdown_table
+from pipeline.teacher.ablation import smoothed, summarize_training, variant_name, variant_params
+
+FEET = [0.4, 0.4, 0.5, 0.4]
+
+
+def level_result(distance: float, fall_rate: float) -> dict:
+    return {"episodes": 4, "success_rate": 1 - fall_rate, "fall_rate": fall_rate, "forward_velocity": distance / 20,
+            "distance": distance, "cost_of_transport": 1.5, "contact_fraction": FEET, "mean_squared_torque": 100.0,
+            "reward_terms": {"forward_velocity": 0.1, "alive": 0.25}, "value_l2_error": 0.1,
+            "value_explained_variance": 0.8, "mean_observed_return": 5.0, "episode_length": 1000.0}
+
+
+def evaluation(student_distance: float = 19.0, student_falls: float = 0.0) -> dict:
+    return {"teacher": {level: level_result(20.0, 0.0) for level in LEVEL_NAMES},
+            "student": {level: level_result(student_distance, student_falls) for level in LEVEL_NAMES}}
+
+
+def training_rows(scale: float, n: int = 12) -> list[dict]:
+    return [{"iteration": i + 1, "timesteps": 64 * (i + 1), "wall_time": i, "mean_return": scale * i, "fall_rate": 0.5,
+             "forward_velocity": 0.1 * i, "value_loss": 0.01, "learning_rate": 3e-4,
+             **{f"level_{name}": 0.25 for name in LEVEL_NAMES}} for i in range(n)]
+
+
+def write_variant(folder: Path, schedule: str, ent_coef: float, seed: int, scale: float, success: float) -> None:
+    name = variant_name(schedule, ent_coef, seed)
+    (folder / name).mkdir(parents=True)
+    rows = training_rows(scale)
+    pd.DataFrame(rows).to_csv(folder / name / "training.csv", index=False)
+    summary = {"variant": name, "schedule": schedule, "ent_coef": ent_coef, "seed": seed, "timesteps": 768,
+               "wall_time_s": 10.0, **summarize_training(rows), "hardest_level_success": success,
+               "mean_success": success}
+    (folder / name / "metrics.json").write_text(json.dumps(summary))
+
+
+@pytest.fixture
+def stage_outputs(tmp_path: Path) -> tuple[ReportInputs, ReportOutputs]:
+    reports = tmp_path / "reports"
+    for folder in ("terrain", "teacher", "student", "evaluation"):
+        (reports / folder).mkdir(parents=True)
+    import matplotlib.pyplot as plt
+
+    plt.imsave(reports / "terrain" / "flat.png", np.zeros((4, 4)))
+    pd.DataFrame(training_rows(1.0)).to_csv(reports / "teacher" / "training.csv", index=False)
+    (reports / "teacher" / "metrics.json").write_text(json.dumps(
+        {"training_wall_time_s": 60.0, "timesteps": 768, "levels": {lvl: level_result(20, 0) for lvl in LEVEL_NAMES}}))
+    pd.DataFrame({"phase": ["bc", "bc", "dagger_1"], "epoch": [1, 2, 3], "train_action_mse": [0.3, 0.2, 0.1],
+                  "validation_action_mse": [0.3, 0.25, 0.2]}).to_csv(reports / "student" / "training.csv", index=False)
+    (reports / "student" / "metrics.json").write_text(json.dumps(
+        {"dagger_rounds": 1, "imu": True, "samples": 100, "wall_time_s": 30.0}))
+    (reports / "metrics.json").write_text(json.dumps(evaluation()))
+    (reports / "evaluation" / "run.json").write_text(json.dumps(
+        {"wall_time_s": 5.0, "episodes": 4, "seed": 1, "recording_bytes": {"teacher_flat.rrd": 1_500_000}}))
+    rollouts = tmp_path / "rollouts"
+    rollouts.mkdir()
+    (rollouts / "manifest.json").write_text(json.dumps({"samples": 96, "wall_time_s": 3.0}))
+    ablation = tmp_path / "ablate"
+    for schedule, scale in (("fixed", 1.0), ("adaptive", 2.0)):
+        for ent_coef, success in ((0.0, 0.25), (0.01, 0.75)):
+            for seed in (0, 1):
+                write_variant(ablation, schedule, ent_coef, seed, scale + 0.01 * seed, success + 0.01 * seed)
+    inputs = ReportInputs(reports / "terrain", reports / "teacher" / "training.csv",
+                          reports / "teacher" / "metrics.json", rollouts / "manifest.json",
+                          reports / "student" / "training.csv", reports / "student" / "metrics.json",
+                          reports / "metrics.json", reports / "evaluation" / "run.json", ablation)
+    return inputs, ReportOutputs(reports / "README.md", reports / "figures", reports / "ablation")
+
+
+def test_report_renders_tables_figures_and_verdicts(stage_outputs):
+    inputs, outputs = stage_outputs
+    readme = build_report(validate_params({}), inputs, outputs).read_text()
+    for heading in ("## What was run", "## Terrains", "## Teacher training", "## Teacher and student per level",
+                    "## Student training", "## Ablation", "## The seed document's claims", "## Recordings"):
+        assert heading in readme, heading
+    assert "adaptive learning rate reaches a higher peak reward than a fixed one: **holds**" in readme
+    assert "more robust gaits than c2 = 0: **holds**" in readme
+    assert "fall rate at most 5 points higher): **holds**" in readme
+    assert "![flat](terrain/flat.png)" in readme
+    for figure in ("teacher_training", "student_training", "teacher_vs_student", "ablation_curves", "ablation_bars"):
+        path = outputs.figures / f"{figure}.png"
+        assert path.stat().st_size > 1000 and f"figures/{figure}.png" in readme
+    summary = pd.read_csv(outputs.ablation_tables / "summary.csv")
+    assert len(summary) == 4 and set(summary.seeds) == {2}
+    assert len(list((outputs.ablation_tables / "curves").glob("*.csv"))) == 4
+
+
+def test_report_names_a_missing_input(stage_outputs):
+    inputs, outputs = stage_outputs
+    inputs.evaluation_metrics.unlink()
+    with pytest.raises(ReportInputError, match=r"metrics.json: missing"):
+        build_report(validate_params({}), inputs, outputs)
+    assert not outputs.readme.exists()
+
+
+def test_load_runs_names_an_unfinished_variant(stage_outputs):
+    inputs, _ = stage_outputs
+    (inputs.ablation / "fixed-ent0.0-seed0" / "metrics.json").unlink()
+    with pytest.raises(AblationError, match=r"fixed-ent0.0-seed0/metrics.json: missing"):
+        load_runs(inputs.ablation)
+
+
+def test_summarize_runs_gives_mean_and_spread_over_seeds(stage_outputs):
+    inputs, _ = stage_outputs
+    summary = summarize_runs(load_runs(inputs.ablation)).set_index(["schedule", "ent_coef"])
+    row = summary.loc[("fixed", 0.0)]
+    assert row.seeds == 2
+    assert row.mean_success_mean == pytest.approx(0.255)
+    assert row.mean_success_min == pytest.approx(0.25) and row.mean_success_max == pytest.approx(0.26)
+
+
+def test_compare_needs_a_difference_beyond_twice_the_standard_error():
+    assert compare([10, 11, 12], [1, 2, 3])[0] == "holds"
+    assert compare([1, 2, 3], [10, 11, 12])[0] == "does not hold"
+    assert compare([1, 5, 9], [2, 6, 8])[0] == "not resolved"
+    assert compare([2.0], [1.0])[0] == "holds"  # one run each: the sign decides
+
+
+def test_student_claim_fails_on_any_level_that_misses_the_bar():
+    assert student_near_teacher(evaluation(19.0, 0.0)).verdict == "holds"
+    assert student_near_teacher(evaluation(17.0, 0.0)).verdict == "does not hold"  # distance ratio 0.85
+    assert student_near_teacher(evaluation(19.0, 0.125)).verdict == "does not hold"  # falls +12.5 points
+
+
+def test_markdown_table_checks_its_shape():
+    assert markdown_table(["a", "b"], [["x", 1.234]]) == "| a | b |\n|:---|---:|\n| x | 1.23 |\n"
+    with pytest.raises(ValueError, match="2 cells for 3 columns"):
+        markdown_table(["a", "b", "c"], [["x", 1]])
+
+
+def test_variant_params_replace_schedule_entropy_seed_and_budget():
+    params = validate_params({"ablate": {"total_timesteps": 1234}})
+    variant = variant_params(params, "adaptive", 0.0, 5)
+    assert variant.teacher.ppo.schedule == "adaptive" and variant.teacher.ppo.ent_coef == 0.0
+    assert variant.teacher.seed == 5 and variant.teacher.total_timesteps == 1234
+
+
+def test_variant_params_reject_an_unknown_schedule():
+    with pytest.raises(ValueError, match="teacher.ppo.schedule"):
+        variant_params(validate_params({}), "cosine", 0.0, 0)
+
+
+def test_smoothed_is_a_trailing_mean():
+    np.testing.assert_allclose(smoothed(np.array([1.0, 3.0, 5.0, 7.0]), window=2), [1.0, 2.0, 4.0, 6.0])
+
+
+def test_ablate_params_reject_duplicates_and_empty_lists():
+    with pytest.raises(ValueError, match="seeds lists a value twice"):
+        validate_params({"ablate": {"seeds": [0, 0]}})
+    with pytest.raises(ValueError, match="schedules must list at least one value"):
+        validate_params({"ablate": {"schedules": []}})
