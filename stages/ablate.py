@@ -9,7 +9,7 @@ from pipeline.params import ParamsError
 from pipeline.teacher.ablation import run_variant
 from pipeline.teacher.monitor import TrainingDivergedError
 from pipeline.terrain.store import TerrainFileError
-from stages.common import ParamsOption, load_params_or_exit
+from stages.common import ParamsOption, TerrainFolder, load_params_or_exit
 
 
 def ablate(
@@ -19,7 +19,7 @@ def ablate(
     out: Annotated[Path, typer.Option(help="Folder for the variant's model, training.csv and metrics.json.")],
     checkpoints: Annotated[Path, typer.Option(help="Resumable checkpoints of this variant.")],
     params: ParamsOption = Path("params.yaml"),
-    terrain: Annotated[Path, typer.Option(help="Output folder of the terrain stage.")] = Path("data/terrain"),
+    terrain: TerrainFolder = Path("data/terrain"),
 ) -> None:
     """Train the default teacher with one schedule, entropy coefficient and seed at `ablate.total_timesteps`."""
     loaded = load_params_or_exit(params)

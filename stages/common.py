@@ -19,3 +19,14 @@ def load_params_or_exit(path: Path) -> Params:
     except ParamsError as error:
         typer.echo(f"error: {error}", err=True)
         raise typer.Exit(code=2) from None
+
+
+def _stage_folder(stage: str) -> object:
+    return Annotated[Path, typer.Option(f"--{stage}", help=f"Output folder of the {stage} stage.")]
+
+
+TerrainFolder = _stage_folder("terrain")
+TeacherFolder = _stage_folder("teacher")
+RolloutsFolder = _stage_folder("rollouts")
+StudentFolder = _stage_folder("student")
+"""Options naming an upstream stage's output folder (defaults: `data/<stage>`)."""

@@ -7,14 +7,14 @@ import typer
 
 from pipeline.evaluation.run import EvaluateOutputs, run_evaluation
 from pipeline.terrain.store import TerrainFileError
-from stages.common import ParamsOption, load_params_or_exit
+from stages.common import ParamsOption, TerrainFolder, TeacherFolder, StudentFolder, load_params_or_exit
 
 
 def evaluate(
     params: ParamsOption = Path("params.yaml"),
-    teacher: Annotated[Path, typer.Option(help="Output folder of the teacher stage.")] = Path("data/teacher"),
-    student: Annotated[Path, typer.Option(help="Output folder of the student stage.")] = Path("data/student"),
-    terrain: Annotated[Path, typer.Option(help="Output folder of the terrain stage.")] = Path("data/terrain"),
+    teacher: TeacherFolder = Path("data/teacher"),
+    student: StudentFolder = Path("data/student"),
+    terrain: TerrainFolder = Path("data/terrain"),
     metrics: Annotated[Path, typer.Option(help="{policy: {level: {metric}}} (DVC metrics).")] = Path(
         "reports/metrics.json"
     ),

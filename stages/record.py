@@ -11,7 +11,7 @@ from pipeline.params import LEVEL_NAMES
 from pipeline.scene import build_scene
 from pipeline.terrain.store import TerrainFileError, load_terrains
 from pipeline.viz.episode import record_episode
-from stages.common import ParamsOption, load_params_or_exit
+from stages.common import ParamsOption, TerrainFolder, TeacherFolder, StudentFolder, load_params_or_exit
 
 
 def record(
@@ -19,9 +19,9 @@ def record(
     level: Annotated[str, typer.Option(help=f"Terrain level: {', '.join(LEVEL_NAMES)}.")],
     params: ParamsOption = Path("params.yaml"),
     out: Annotated[Path | None, typer.Option(help="Rerun file to write (default: recordings/<policy>_<level>.rrd).")] = None,
-    teacher: Annotated[Path, typer.Option(help="Output folder of the teacher stage.")] = Path("data/teacher"),
-    student: Annotated[Path, typer.Option(help="Output folder of the student stage.")] = Path("data/student"),
-    terrain: Annotated[Path, typer.Option(help="Output folder of the terrain stage.")] = Path("data/terrain"),
+    teacher: TeacherFolder = Path("data/teacher"),
+    student: StudentFolder = Path("data/student"),
+    terrain: TerrainFolder = Path("data/terrain"),
 ) -> None:
     """Run one evaluation episode (the same seed as `quadrl evaluate`) and save it as a Rerun recording."""
     if policy not in POLICIES:

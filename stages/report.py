@@ -7,13 +7,13 @@ import typer
 
 from pipeline.reporting.ablation import AblationError
 from pipeline.reporting.readme import ReportInputError, ReportInputs, ReportOutputs, build_report
-from stages.common import ParamsOption, load_params_or_exit
+from stages.common import ParamsOption, RolloutsFolder, load_params_or_exit
 
 
 def report(
     params: ParamsOption = Path("params.yaml"),
     reports: Annotated[Path, typer.Option(help="The reports folder the other stages wrote into.")] = Path("reports"),
-    rollouts: Annotated[Path, typer.Option(help="Output folder of the rollouts stage.")] = Path("data/rollouts"),
+    rollouts: RolloutsFolder = Path("data/rollouts"),
     ablation: Annotated[Path, typer.Option(help="Folder of the ablation variants (one subfolder each).")] = Path(
         "data/ablate"
     ),

@@ -7,13 +7,13 @@ import typer
 
 from pipeline.student.stages import run_rollouts
 from pipeline.terrain.store import TerrainFileError
-from stages.common import ParamsOption, load_params_or_exit
+from stages.common import ParamsOption, TerrainFolder, TeacherFolder, load_params_or_exit
 
 
 def rollouts(
     params: ParamsOption = Path("params.yaml"),
-    teacher: Annotated[Path, typer.Option(help="Output folder of the teacher stage.")] = Path("data/teacher"),
-    terrain: Annotated[Path, typer.Option(help="Output folder of the terrain stage.")] = Path("data/terrain"),
+    teacher: TeacherFolder = Path("data/teacher"),
+    terrain: TerrainFolder = Path("data/terrain"),
     out: Annotated[Path, typer.Option(help="Folder for the dataset (manifest.json + one .npy per field).")] = Path(
         "data/rollouts"
     ),

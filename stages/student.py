@@ -8,14 +8,14 @@ import typer
 from pipeline.student.dataset import DatasetError
 from pipeline.student.stages import StudentOutputs, run_student
 from pipeline.terrain.store import TerrainFileError
-from stages.common import ParamsOption, load_params_or_exit
+from stages.common import ParamsOption, TerrainFolder, TeacherFolder, RolloutsFolder, load_params_or_exit
 
 
 def student(
     params: ParamsOption = Path("params.yaml"),
-    rollouts: Annotated[Path, typer.Option(help="Output folder of the rollouts stage.")] = Path("data/rollouts"),
-    teacher: Annotated[Path, typer.Option(help="Output folder of the teacher stage.")] = Path("data/teacher"),
-    terrain: Annotated[Path, typer.Option(help="Output folder of the terrain stage.")] = Path("data/terrain"),
+    rollouts: RolloutsFolder = Path("data/rollouts"),
+    teacher: TeacherFolder = Path("data/teacher"),
+    terrain: TerrainFolder = Path("data/terrain"),
     out: Annotated[Path, typer.Option(help="Folder for the student model files.")] = Path("data/student"),
     log: Annotated[Path, typer.Option(help="Per-epoch training log (CSV, DVC plots).")] = Path(
         "reports/student/training.csv"

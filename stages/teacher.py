@@ -13,12 +13,12 @@ from pipeline.files import atomic_write_text
 from pipeline.teacher.monitor import TrainingDivergedError
 from pipeline.teacher.train import TeacherOutputs, train_teacher
 from pipeline.terrain.store import TerrainFileError, load_terrains
-from stages.common import ParamsOption, load_params_or_exit
+from stages.common import ParamsOption, TerrainFolder, load_params_or_exit
 
 
 def teacher(
     params: ParamsOption = Path("params.yaml"),
-    terrain: Annotated[Path, typer.Option(help="Output folder of the terrain stage.")] = Path("data/terrain"),
+    terrain: TerrainFolder = Path("data/terrain"),
     out: Annotated[Path, typer.Option(help="Folder for model.zip, vecnormalize.pkl, manifest.json.")] = Path(
         "data/teacher"
     ),

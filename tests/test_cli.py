@@ -50,3 +50,38 @@ def test_terrain_stage_writes_outputs(tiny_params_file: Path, tmp_path: Path):
     assert (out / "terrain.json").is_file() and len(list((out / "train").glob("*.npy"))) == 4
     assert len(list(previews.glob("*.png"))) == 4 and recording.is_file()
     assert not list(tmp_path.rglob("*.tmp*")), "temporary files left behind"
+
+
+def test_top_level_help_lists_the_evaluation_stages_and_tools():
+    result = runner.invoke(app, ["--help"])
+    for command in ("evaluate", "ablate", "report", "record"):
+        assert command in result.output
+
+
+def test_record_refuses_an_unknown_policy_or_level(tiny_params_file: Path):
+    result = runner.invoke(app, ["record", "--policy", "expert", "--level", "flat", "--params", str(tiny_params_file)])
+    assert result.exit_code == 2 and "--policy must be one of ['teacher', 'student']" in result.output
+    result = runner.invoke(app, ["record", "--policy", "teacher", "--level", "stairs", "--params", str(tiny_params_file)])
+    assert result.exit_code == 2 and "--level must be one of" in result.output and "stairs" in result.output
+
+
+def test_ablate_refuses_an_unknown_schedule_naming_the_key(tiny_params_file: Path, tmp_path: Path):
+    result = runner.invoke(app, ["ablate", "--schedule", "cosine", "--ent-coef", "0.0", "--seed", "0", "--out",
+                                 str(tmp_path / "v"), "--checkpoints", str(tmp_path / "c"), "--params",
+                                 str(tiny_params_file)])
+    assert result.exit_code == 2
+    assert "teacher.ppo.schedule" in result.output and "cosine" in result.output
+    assert not (tmp_path / "v").exists()
+
+
+def test_evaluate_names_the_missing_teacher(tiny_params_file: Path, tmp_path: Path):
+    result = runner.invoke(app, ["evaluate", "--params", str(tiny_params_file), "--teacher", str(tmp_path / "none"),
+                                 "--terrain", str(tmp_path / "none"), "--metrics", str(tmp_path / "m.json")])
+    assert result.exit_code == 1 and "none" in result.output and "error:" in result.output
+    assert not (tmp_path / "m.json").exists()
+
+
+def test_report_names_the_missing_input(tiny_params_file: Path, tmp_path: Path):
+    result = runner.invoke(app, ["report", "--params", str(tiny_params_file), "--reports", str(tmp_path)])
+    assert result.exit_code == 1 and "missing" in result.output and str(tmp_path) in result.output
+    assert not (tmp_path / "README.md").exists()
