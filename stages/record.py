@@ -3,6 +3,7 @@
 from pathlib import Path
 from typing import Annotated
 
+import torch
 import typer
 
 from pipeline.evaluation.policies import TeacherPolicy
@@ -34,9 +35,9 @@ def record(
     out = out or Path("recordings") / f"{policy}_{level}.rrd"
     try:
         terrains = load_terrains(terrain, "eval")
-        metrics, traces = evaluate_policy_on_level(
-            policy, TeacherPolicy(teacher), student, loaded, terrains, level, episodes=1
-        )
+        torch.set_num_threads(1)
+        teacher_policy = TeacherPolicy(teacher) if policy == "teacher" else None
+        _, traces = evaluate_policy_on_level(policy, teacher_policy, student, loaded, terrains, level, episodes=1)
     except (FileNotFoundError, TerrainFileError) as error:
         typer.echo(f"error: {error}", err=True)
         raise typer.Exit(code=1) from None

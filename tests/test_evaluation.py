@@ -12,7 +12,9 @@ from pipeline.evaluation.trace import EpisodeTrace, collect_traces
 DT = 0.02
 
 
-def hand_built_trace(steps: int = 10, fell: bool = False, distance: float = 2.0, value=None) -> EpisodeTrace:
+def hand_built_trace(
+    steps: int = 10, fell: bool = False, distance: float = 2.0, value=None, added_mass: float = 0.0
+) -> EpisodeTrace:
     """Constant torque 2 N*m and velocity 3 rad/s on every joint, feet FL FR always down, RL RR never."""
     contact = np.zeros((steps, 4), bool)
     contact[:, :2] = True
@@ -23,7 +25,7 @@ def hand_built_trace(steps: int = 10, fell: bool = False, distance: float = 2.0,
         forward_velocity=np.linspace(0.0, 2.0, steps), joint_torque=np.full((steps, 12), 2.0),
         joint_velocity=np.full((steps, 12), -3.0), joint_position=np.zeros((steps, 12)),
         foot_position=np.zeros((steps, 4, 3)), foot_force=np.zeros((steps, 4, 3)), foot_contact=contact,
-        qpos=np.zeros((steps, 19)), value=value,
+        qpos=np.zeros((steps, 19)), added_mass=np.full(steps, added_mass), value=value,
     )
 
 
@@ -53,6 +55,11 @@ def test_level_metrics_pool_episodes_and_cost_of_transport():
     assert metrics["episode_length_s"] == pytest.approx(10 * DT)
 
 
+def test_cost_of_transport_counts_the_randomized_base_mass():
+    metrics = level_metrics([hand_built_trace(distance=2.0, added_mass=5.0)], mass=10.0)
+    assert metrics["cost_of_transport"] == pytest.approx(72.0 * 10 * DT / (15.0 * GRAVITY * 2.0))
+
+
 def test_no_cost_of_transport_without_forward_progress():
     assert level_metrics([hand_built_trace(distance=-1.0)], mass=10.0)["cost_of_transport"] is None
 
@@ -68,7 +75,7 @@ def test_value_errors_are_zero_for_a_perfect_critic_and_grow_with_bias():
     assert perfect["value_l2_error"] == pytest.approx(0.0, abs=1e-12)
     assert perfect["value_explained_variance"] == pytest.approx(1.0)
     biased = value_errors([hand_built_trace(value=exact + 2.0)], 0.9, lambda r: r)
-    assert biased["value_l2_error"] == pytest.approx(4.0)
+    assert biased["value_l2_error"] == pytest.approx(4.0) and biased["value_rmse"] == pytest.approx(2.0)
 
 
 def test_value_errors_need_values():
@@ -103,3 +110,24 @@ def test_traces_are_deterministic_under_a_seed(terrains):  # noqa: F811
     for a, b in zip(first, second, strict=True):
         np.testing.assert_array_equal(a.qpos, b.qpos)
         np.testing.assert_array_equal(a.reward, b.reward)
+
+
+def test_traces_of_unequal_episodes_keep_each_robots_own_steps_and_values(terrains):  # noqa: F811
+    """Robot 0 crouches and falls early; its trace stops there, and every value is that of the state acted in."""
+    seen: list[np.ndarray] = []
+
+    def crouch_first_robot(obs: np.ndarray) -> np.ndarray:
+        seen.append(obs.copy())
+        actions = np.zeros((len(obs), 12))
+        actions[0] = np.tile([0.0, 1.0, -1.0], 4)
+        return actions
+
+    params = env_params(termination={"episode_length_s": 1.0, "min_base_height": 0.22})
+    traces = collect_traces(crouch_first_robot, params, terrains, "flat", 3, seed=7,
+                            value_function=lambda obs: obs[:, 5].astype(float))
+    fallen, standing = traces[0], traces[1:]
+    assert fallen.fell and fallen.steps < 50 and fallen.bootstrap_value == 0.0
+    assert all(not trace.fell and trace.steps == 50 for trace in standing)
+    for robot, trace in enumerate(traces):
+        np.testing.assert_array_equal(trace.value, [obs[robot, 5] for obs in seen[: trace.steps]])
+        assert trace.reward.sum() == pytest.approx(trace.summary["r"], abs=1e-5)

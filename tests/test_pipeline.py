@@ -64,7 +64,11 @@ def test_dvc_repro_runs_then_is_up_to_date(repo_copy: Path):
         for level in policy.values():
             assert {"success_rate", "fall_rate", "forward_velocity", "distance"} <= set(level)
             assert len(level["contact_fraction"]) == 4
-    assert len(list((repo_copy / "data" / "recordings" / "evaluation").glob("*.rrd"))) == 8
+    for level in evaluation["teacher"].values():
+        assert level["value_l2_error"] >= 0.0 and level["value_rmse"] ** 2 == pytest.approx(level["value_l2_error"])
+    recordings = sorted((repo_copy / "data" / "recordings" / "evaluation").glob("*.rrd"))
+    assert len(recordings) == 8
+    _run([str(BIN / "rerun"), "rrd", "verify", *map(str, recordings)], repo_copy)
     variants = sorted(path.name for path in (repo_copy / "data" / "ablate").iterdir())
     assert variants == ["adaptive-ent0.0-seed0", "adaptive-ent0.01-seed0", "fixed-ent0.0-seed0", "fixed-ent0.01-seed0"]
     readme = (repo_copy / "reports" / "README.md").read_text()

@@ -112,6 +112,32 @@ def test_load_runs_names_an_unfinished_variant(stage_outputs):
         load_runs(inputs.ablation)
 
 
+def test_load_runs_keeps_the_expected_variants_and_names_a_missing_one(stage_outputs):
+    inputs, _ = stage_outputs
+    write_variant(inputs.ablation, "linear", 0.0, 7, 1.0, 0.5)  # left over from a larger matrix
+    expected = [(s, c, seed) for s in ("fixed", "adaptive") for c in (0.0, 0.01) for seed in (0, 1)]
+    runs = load_runs(inputs.ablation, expected)
+    assert len(runs) == 8 and "linear" not in set(runs.schedule)
+    with pytest.raises(AblationError, match=r"no finished variant for .*\('fixed', 0.0, 2\)"):
+        load_runs(inputs.ablation, expected + [("fixed", 0.0, 2)])
+
+
+def test_load_runs_names_a_corrupt_summary(stage_outputs):
+    inputs, _ = stage_outputs
+    (inputs.ablation / "adaptive-ent0.01-seed1" / "metrics.json").write_text("{not json")
+    with pytest.raises(AblationError, match=r"adaptive-ent0.01-seed1/metrics.json: not valid JSON"):
+        load_runs(inputs.ablation)
+
+
+def test_report_names_a_missing_metric(stage_outputs):
+    inputs, outputs = stage_outputs
+    broken = evaluation()
+    del broken["student"]["steep_slopes"]["fall_rate"]
+    inputs.evaluation_metrics.write_text(json.dumps(broken))
+    with pytest.raises(ReportInputError, match=r"student.steep_slopes lacks \['fall_rate'\]"):
+        build_report(validate_params({}), inputs, outputs)
+
+
 def test_summarize_runs_gives_mean_and_spread_over_seeds(stage_outputs):
     inputs, _ = stage_outputs
     summary = summarize_runs(load_runs(inputs.ablation)).set_index(["schedule", "ent_coef"])

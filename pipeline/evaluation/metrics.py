@@ -1,10 +1,13 @@
 """Metrics of evaluation episodes: per episode from a trace, then per level over episodes.
 
 Energy: mechanical power is sum_j |tau_j * qdot_j| (W); the cost of transport of a level is the total
-mechanical work divided by (mass x g x total forward distance) over its episodes, so that episodes which
-barely moved do not dominate. The value error compares the critic's estimate at every visited state with
+mechanical work divided by the sum over its episodes of (mass x g x forward distance), with each episode's
+mass including the base mass its domain randomization added, so that episodes which barely moved do not
+dominate. The value error compares the critic's estimate at every visited state with
 the discounted return observed after it, in the critic's own units (rewards scaled as during training),
-bootstrapped with the critic's estimate where the time limit cut an episode off (0 after a fall).
+bootstrapped with the critic's estimate where the time limit cut an episode off (0 after a fall):
+`value_l2_error` is the mean squared error (PPO's value loss), `value_rmse` its square root. The policy is
+the deterministic one the evaluation runs, while the critic learned the returns of the stochastic policy.
 """
 
 from collections.abc import Callable
@@ -64,20 +67,23 @@ def value_errors(
     variance = float(np.var(observed))
     return {
         "value_l2_error": error,
+        "value_rmse": float(np.sqrt(error)),
         "value_explained_variance": 1.0 - error / variance if variance > 0 else None,
         "mean_observed_return": float(observed.mean()),
     }
 
 
 def level_metrics(traces: list[EpisodeTrace], mass: float) -> dict:
-    """Means over the episodes of one policy on one level."""
+    """Means over the episodes of one policy on one level; `mass` is the robot's nominal mass, kg."""
     if not traces:
         raise ValueError("level_metrics needs at least one episode")
     episodes = [episode_metrics(trace) for trace in traces]
     falls = np.array([e["fell"] for e in episodes], dtype=float)
-    total_distance = sum(max(e["distance"], 0.0) for e in episodes)
+    distances = np.array([max(e["distance"], 0.0) for e in episodes])
+    masses = mass + np.array([float(trace.added_mass[0]) if len(trace.added_mass) else 0.0 for trace in traces])
     total_work = sum(e["mechanical_work"] for e in episodes)
-    cost_of_transport = total_work / (mass * GRAVITY * total_distance) if total_distance >= MIN_DISTANCE_FOR_COT else None
+    weight_distance = float(np.sum(masses * GRAVITY * distances))
+    cost_of_transport = total_work / weight_distance if distances.sum() >= MIN_DISTANCE_FOR_COT else None
     term_names = traces[0].term_names
 
     def mean(key: str) -> float:

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pandas as pd
+import torch
 
 from pipeline.env.observations import ObservationLayout
 from pipeline.evaluation.metrics import level_metrics, value_errors
@@ -41,9 +42,11 @@ def robot_mass(terrains: TerrainSet) -> float:
     return float(build_scene(next(iter(terrains.levels.values()))).body_mass.sum())
 
 
-def make_policy(name: str, teacher: TeacherPolicy, student_dir: Path, layout: ObservationLayout):
+def make_policy(name: str, teacher: TeacherPolicy | None, student_dir: Path, layout: ObservationLayout):
     """A fresh policy object (the student starts with an empty history)."""
     if name == "teacher":
+        if teacher is None:
+            raise ValueError("the teacher policy is needed to evaluate the teacher")
         return teacher
     if name == "student":
         return load_student_policy(student_dir, layout.group_slice("proprio"))
@@ -51,7 +54,7 @@ def make_policy(name: str, teacher: TeacherPolicy, student_dir: Path, layout: Ob
 
 
 def evaluate_policy_on_level(
-    name: str, teacher: TeacherPolicy, student_dir: Path, params: Params, terrains: TerrainSet, level: str,
+    name: str, teacher: TeacherPolicy | None, student_dir: Path, params: Params, terrains: TerrainSet, level: str,
     episodes: int,
 ) -> tuple[dict, list[EpisodeTrace]]:
     """Metrics of `name` on `level` (seeded by level, so both policies meet the same robots and pushes)."""
@@ -75,12 +78,15 @@ def recording_path(folder: Path, policy: str, level: str) -> Path:
 
 def run_evaluation(params: Params, teacher_dir: Path, student_dir: Path, terrain_dir: Path, outputs: EvaluateOutputs) -> dict:
     """Evaluate both policies on every level; write metrics, tables and (optionally) recordings."""
+    torch.set_num_threads(1)  # beside the simulation threads on small machines (see pipeline/teacher/train.py)
     started = time.time()
     settings = params.evaluate
     terrains = load_terrains(terrain_dir, "eval")
     teacher = TeacherPolicy(teacher_dir, deterministic=True)
     results: dict[str, dict[str, dict]] = {name: {} for name in POLICIES}
     sizes: dict[str, int] = {}
+    if outputs.recordings is not None:
+        outputs.recordings.mkdir(parents=True, exist_ok=True)  # a declared output, even with record: false
     for name in POLICIES:
         for level in LEVEL_NAMES:
             metrics, traces = evaluate_policy_on_level(

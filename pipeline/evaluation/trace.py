@@ -23,7 +23,7 @@ ValueFunction = Callable[[np.ndarray], np.ndarray]
 
 PER_STEP_FIELDS = (
     "reward", "terms", "forward_velocity", "joint_torque", "joint_velocity", "joint_position", "foot_position",
-    "foot_force", "foot_contact", "qpos",
+    "foot_force", "foot_contact", "qpos", "added_mass",
 )
 
 
@@ -46,6 +46,7 @@ class EpisodeTrace:
     foot_force: np.ndarray  # (T, 4, 3) ground reaction force on each foot, world frame, N
     foot_contact: np.ndarray  # (T, 4) bool
     qpos: np.ndarray  # (T, nq) generalized positions after each step (replayed for recordings)
+    added_mass: np.ndarray  # (T,) mass added to the base by domain randomization this episode, kg
     value: np.ndarray | None = None  # (T,) the critic's estimate of the state each action was taken in
     bootstrap_value: float = 0.0
     """Critic estimate of the state the episode was cut off in (0 after a fall)."""
@@ -84,6 +85,7 @@ class _StepRecorder:
                 "foot_force": m.foot_force.copy(),
                 "foot_contact": m.foot_contact.copy(),
                 "qpos": np.array(core.qpos, copy=True),
+                "added_mass": core.physics.added_base_mass.copy(),
             }
         )
 

@@ -19,24 +19,43 @@ class AblationError(ValueError):
     """An ablation folder that is missing or incomplete."""
 
 
-def load_runs(folder: Path) -> pd.DataFrame:
-    """One row per variant folder under `folder` (each must hold metrics.json from `quadrl ablate`)."""
+def _read_summary(path: Path) -> dict:
+    if not path.is_file():
+        raise AblationError(f"{path}: missing (the variant did not finish; rerun `dvc repro`)")
+    try:
+        summary = json.loads(path.read_text())
+    except json.JSONDecodeError as error:
+        raise AblationError(f"{path}: not valid JSON ({error})") from None
+    missing = [key for key in RUN_COLUMNS if key not in summary]
+    if missing:
+        raise AblationError(f"{path}: missing keys {missing}")
+    return summary
+
+
+def load_runs(folder: Path, expected: list[tuple[str, float, int]] | None = None) -> pd.DataFrame:
+    """One row per variant folder under `folder` (each holds metrics.json from `quadrl ablate`).
+
+    With `expected` (schedule, ent_coef, seed) combinations, only those are kept (folders left over from a
+    larger matrix are ignored) and a missing one is an error.
+    """
     folder = Path(folder)
     if not folder.is_dir():
         raise AblationError(f"{folder}: no ablation folder (run the `ablate` stage first)")
     rows = []
     for variant in sorted(path for path in folder.iterdir() if path.is_dir()):
-        summary_path = variant / SUMMARY_FILE
-        if not summary_path.is_file():
-            raise AblationError(f"{summary_path}: missing (the variant did not finish; rerun `dvc repro`)")
-        summary = json.loads(summary_path.read_text())
-        missing = [key for key in RUN_COLUMNS if key not in summary]
-        if missing:
-            raise AblationError(f"{summary_path}: missing keys {missing}")
-        rows.append({key: summary[key] for key in RUN_COLUMNS})
+        summary = _read_summary(variant / SUMMARY_FILE)
+        rows.append({**{key: summary[key] for key in RUN_COLUMNS}, "folder": str(variant)})
     if not rows:
         raise AblationError(f"{folder}: no variant folders")
-    return pd.DataFrame(rows)
+    runs = pd.DataFrame(rows)
+    if expected is None:
+        return runs
+    keys = list(zip(runs.schedule, runs.ent_coef.astype(float), runs.seed.astype(int), strict=True))
+    wanted = {(schedule, float(ent_coef), int(seed)) for schedule, ent_coef, seed in expected}
+    missing = sorted(wanted - set(keys))
+    if missing:
+        raise AblationError(f"{folder}: no finished variant for (schedule, ent_coef, seed) {missing}; rerun `dvc repro`")
+    return runs[[key in wanted for key in keys]].reset_index(drop=True)
 
 
 def summarize_runs(runs: pd.DataFrame) -> pd.DataFrame:
@@ -50,13 +69,13 @@ def summarize_runs(runs: pd.DataFrame) -> pd.DataFrame:
     return table.reset_index()
 
 
-def training_curves(folder: Path, runs: pd.DataFrame) -> dict[tuple[str, float], pd.DataFrame]:
+def training_curves(runs: pd.DataFrame) -> dict[tuple[str, float], pd.DataFrame]:
     """Per (schedule, ent_coef): mean_return per logged step (rows: timesteps; columns: one per seed)."""
     curves: dict[tuple[str, float], pd.DataFrame] = {}
     for (schedule, ent_coef), group in runs.groupby(["schedule", "ent_coef"], sort=True):
         columns = {}
         for _, run in group.iterrows():
-            log = read_log(Path(folder) / run["variant"] / "training.csv")
+            log = read_log(Path(run["folder"]) / "training.csv")
             columns[f"seed{run['seed']}"] = pd.Series(
                 [row["mean_return"] for row in log], index=[int(row["timesteps"]) for row in log]
             )

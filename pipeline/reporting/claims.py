@@ -62,7 +62,7 @@ def adaptive_beats_fixed(runs) -> Verdict:
 
 def entropy_gives_robust_gaits(runs) -> Verdict:
     """Seed claim: c2 = 0.01 finds more robust gaits than no entropy bonus (success over levels)."""
-    claim = "Entropy regularization (c2 = 0.01) gives more robust gaits than c2 = 0"
+    claim = "Entropy regularization (c2 > 0; the seed's 0.01) gives more robust gaits than c2 = 0"
     with_entropy, without = runs[runs.ent_coef > 0], runs[runs.ent_coef == 0]
     if with_entropy.empty or without.empty:
         return Verdict(claim, "not resolved", "the ablation lacks runs with or without entropy")

@@ -3,6 +3,7 @@
 Every number and figure comes from the stage outputs named in `ReportInputs`; nothing is typed by hand.
 """
 
+import itertools
 import json
 import platform
 from dataclasses import dataclass
@@ -44,19 +45,35 @@ class ReportOutputs:
     """runs.csv, summary.csv and curves/<schedule>-ent<c2>.csv (DVC plots)."""
 
 
-def _json(path: Path) -> dict:
+EVALUATION_METRICS = ("success_rate", "fall_rate", "forward_velocity", "distance", "cost_of_transport",
+                      "contact_fraction", "reward_terms")
+TEACHER_METRICS = ("value_l2_error", "value_explained_variance", "mean_observed_return")
+
+
+def _json(path: Path, required: tuple[str, ...]) -> dict:
     if not Path(path).is_file():
         raise ReportInputError(f"{path}: missing (run the stage that writes it: `dvc repro`)")
     try:
-        return json.loads(Path(path).read_text())
+        content = json.loads(Path(path).read_text())
     except json.JSONDecodeError as error:
         raise ReportInputError(f"{path}: not valid JSON ({error})") from None
+    missing = [key for key in required if not isinstance(content, dict) or key not in content]
+    if missing:
+        raise ReportInputError(f"{path}: missing keys {missing}")
+    return content
 
 
-def _csv(path: Path) -> pd.DataFrame:
+def _csv(path: Path, required: tuple[str, ...]) -> pd.DataFrame:
     if not Path(path).is_file():
         raise ReportInputError(f"{path}: missing (run the stage that writes it: `dvc repro`)")
-    return pd.read_csv(path)
+    try:
+        table = pd.read_csv(path)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as error:
+        raise ReportInputError(f"{path}: not a readable CSV table ({error})") from None
+    missing = [column for column in required if column not in table.columns]
+    if missing:
+        raise ReportInputError(f"{path}: missing columns {missing}")
+    return table
 
 
 def _minutes(seconds: float | None) -> str:
@@ -65,17 +82,25 @@ def _minutes(seconds: float | None) -> str:
 
 def build_report(params: Params, inputs: ReportInputs, outputs: ReportOutputs) -> Path:
     """Write the figures, the ablation tables and the README; return the README's path."""
-    teacher_log, student_log = _csv(inputs.teacher_log), _csv(inputs.student_log)
-    teacher_metrics, student_metrics = _json(inputs.teacher_metrics), _json(inputs.student_metrics)
-    rollouts = _json(inputs.rollouts_manifest)
-    evaluation, evaluation_run = _json(inputs.evaluation_metrics), _json(inputs.evaluation_run)
+    teacher_log = _csv(inputs.teacher_log, ("timesteps", "mean_return", "forward_velocity", "fall_rate"))
+    student_log = _csv(inputs.student_log, ("train_action_mse",))
+    teacher_metrics = _json(inputs.teacher_metrics, ("timesteps", "training_wall_time_s", "levels"))
+    student_metrics = _json(inputs.student_metrics, ("dagger_rounds", "imu", "samples"))
+    rollouts = _json(inputs.rollouts_manifest, ("samples",))
+    evaluation = _json(inputs.evaluation_metrics, ("teacher", "student"))
+    evaluation_run = _json(inputs.evaluation_run, ("episodes", "seed"))
     for policy in ("teacher", "student"):
-        missing = [level for level in LEVEL_NAMES if level not in evaluation.get(policy, {})]
-        if missing:
-            raise ReportInputError(f"{inputs.evaluation_metrics}: {policy} lacks levels {missing}")
-    runs = ablation.load_runs(inputs.ablation)
+        for level in LEVEL_NAMES:
+            if level not in evaluation[policy]:
+                raise ReportInputError(f"{inputs.evaluation_metrics}: {policy} lacks level {level!r}")
+            required = EVALUATION_METRICS + (TEACHER_METRICS if policy == "teacher" else ())
+            missing = [key for key in required if key not in evaluation[policy][level]]
+            if missing:
+                raise ReportInputError(f"{inputs.evaluation_metrics}: {policy}.{level} lacks {missing}")
+    expected = list(itertools.product(params.ablate.schedules, params.ablate.ent_coefs, params.ablate.seeds))
+    runs = ablation.load_runs(inputs.ablation, expected)
     summary = ablation.summarize_runs(runs)
-    curves = ablation.training_curves(inputs.ablation, runs)
+    curves = ablation.training_curves(runs)
     _write_ablation_tables(outputs.ablation_tables, runs, summary, curves)
 
     base = outputs.readme.parent
