@@ -42,7 +42,8 @@ def write_variant(folder: Path, schedule: str, ent_coef: float, seed: int, scale
     pd.DataFrame(rows).to_csv(folder / name / "training.csv", index=False)
     summary = {"variant": name, "schedule": schedule, "ent_coef": ent_coef, "seed": seed, "timesteps": 768,
                "wall_time_s": 10.0, **summarize_training(rows), "hardest_level_success": success,
-               "mean_success": success}
+               "mean_success": success, "levels": {level: level_result(10.0 * success, 1 - success)
+                                                   for level in LEVEL_NAMES}}
     (folder / name / "metrics.json").write_text(json.dumps(summary))
 
 

@@ -6,12 +6,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from pipeline.params import LEVEL_NAMES
 from pipeline.teacher.ablation import SUMMARY_FILE
 from pipeline.teacher.train import read_log
 
 RUN_COLUMNS = ("variant", "schedule", "ent_coef", "seed", "timesteps", "wall_time_s", "peak_return",
                "final_return", "final_value_loss", "final_learning_rate", "hardest_level_success", "mean_success")
-COMPARED = ("peak_return", "final_return", "final_value_loss", "hardest_level_success", "mean_success")
+COMPARED = ("peak_return", "final_return", "final_value_loss", "hardest_level_success", "mean_success",
+            "hardest_level_distance", "mean_distance")
 """Columns summarized as mean and spread over seeds."""
 
 
@@ -26,7 +28,9 @@ def _read_summary(path: Path) -> dict:
         summary = json.loads(path.read_text())
     except json.JSONDecodeError as error:
         raise AblationError(f"{path}: not valid JSON ({error})") from None
-    missing = [key for key in RUN_COLUMNS if key not in summary]
+    missing = [key for key in RUN_COLUMNS + ("levels",) if key not in summary]
+    missing += [f"levels.{level}.distance" for level in LEVEL_NAMES
+                if "levels" in summary and "distance" not in summary["levels"].get(level, {})]
     if missing:
         raise AblationError(f"{path}: missing keys {missing}")
     return summary
@@ -44,7 +48,9 @@ def load_runs(folder: Path, expected: list[tuple[str, float, int]] | None = None
     rows = []
     for variant in sorted(path for path in folder.iterdir() if path.is_dir()):
         summary = _read_summary(variant / SUMMARY_FILE)
-        rows.append({**{key: summary[key] for key in RUN_COLUMNS}, "folder": str(variant)})
+        distances = [summary["levels"][level]["distance"] for level in LEVEL_NAMES]
+        rows.append({**{key: summary[key] for key in RUN_COLUMNS}, "folder": str(variant),
+                     "hardest_level_distance": distances[-1], "mean_distance": float(np.mean(distances))})
     if not rows:
         raise AblationError(f"{folder}: no variant folders")
     runs = pd.DataFrame(rows)

@@ -71,7 +71,9 @@ def entropy_gives_robust_gaits(runs) -> Verdict:
         f"Success rate (no fall) averaged over the four levels, mean over {len(with_entropy)} runs with and "
         f"{len(without)} without: {with_entropy.mean_success.mean():.2f} vs {without.mean_success.mean():.2f} "
         f"(difference {difference:+.2f} ± {error:.2f}); on the hardest level "
-        f"{with_entropy.hardest_level_success.mean():.2f} vs {without.hardest_level_success.mean():.2f}."
+        f"{with_entropy.hardest_level_success.mean():.2f} vs {without.hardest_level_success.mean():.2f}. "
+        f"Distance per episode, mean over levels: {with_entropy.mean_distance.mean():.1f} m vs "
+        f"{without.mean_distance.mean():.1f} m."
     )
     return Verdict(claim, verdict, evidence)
 

@@ -254,16 +254,18 @@ def _ablation_section(params: Params, summary: pd.DataFrame, curves: str, bars: 
 
     rows = [[row["schedule"], f"{row['ent_coef']:g}", int(row["seeds"]), mean_std(row, "peak_return"),
              mean_std(row, "final_return"), mean_std(row, "final_value_loss", 4),
-             mean_std(row, "mean_success", 2), mean_std(row, "hardest_level_success", 2)]
+             mean_std(row, "mean_success", 2), mean_std(row, "hardest_level_success", 2),
+             mean_std(row, "mean_distance", 1), mean_std(row, "hardest_level_distance", 1)]
             for _, row in summary.iterrows()]
     headers = ["schedule", "c2", "seeds", "peak return", "final return", "final value loss", "success (levels)",
-               "success (hardest)"]
+               "success (hardest)", "distance (levels, m)", "distance (hardest, m)"]
     return "\n".join([
         "## Ablation: learning rate schedule x entropy coefficient", "",
         f"Each run is the default teacher at {params.ablate.total_timesteps:,} steps; mean ± standard deviation "
-        f"over seeds. Returns are 10-iteration averages of the training episodes' return; success is measured "
-        f"afterwards with {params.ablate.eval_episodes} deterministic episodes per level.", "",
-        markdown_table(headers, rows, "lrr" + "r" * 5),
+        f"over seeds. Returns are 10-iteration averages of the training episodes' return; success (no fall) and "
+        f"distance per episode are measured afterwards with {params.ablate.eval_episodes} deterministic episodes "
+        f"per level (a robot that stands still succeeds, so read success beside distance).", "",
+        markdown_table(headers, rows, "lrr" + "r" * 7),
         f"![ablation curves]({curves})", "", f"![ablation bars]({bars})", "",
     ])
 
