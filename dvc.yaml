@@ -10,7 +10,9 @@ stages:
       - pipeline/params
       - pipeline/terrain
       - pipeline/files.py
-      - pipeline/viz
+      - pipeline/viz/__init__.py
+      - pipeline/viz/recording.py
+      - pipeline/viz/meshes.py
     params:
       - terrain
     outs:
@@ -184,6 +186,9 @@ stages:
       - stages/common.py
       - pipeline/reporting
       - pipeline/params
+      - pipeline/teacher/ablation.py
+      - pipeline/teacher/train.py
+      - pipeline/files.py
     params:
       - env
       - teacher

@@ -1,5 +1,6 @@
 """Rerun episode recordings: what the file holds, read back from it."""
 
+import copy
 import subprocess
 import sys
 from pathlib import Path
@@ -68,3 +69,14 @@ def test_rerun_verifies_the_file(recorded):
 def test_contents_of_a_missing_file_name_it(tmp_path):
     with pytest.raises(FileNotFoundError, match="nope.rrd"):
         recording_contents(tmp_path / "nope.rrd")
+
+
+def test_a_failed_recording_leaves_no_file(recorded, terrains, tmp_path):  # noqa: F811
+    _, trace = recorded
+    broken = copy.copy(trace)
+    broken.qpos = trace.qpos[:, :5]  # too few coordinates for the model
+    target = tmp_path / "broken.rrd"
+    with pytest.raises(ValueError):
+        record_episode(target, broken, terrains.levels["steep_slopes"], build_scene(terrains.levels["steep_slopes"]),
+                       "broken", mesh_vertices=100)
+    assert list(tmp_path.iterdir()) == []

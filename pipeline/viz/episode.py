@@ -70,7 +70,8 @@ def log_robot_shapes(recording: rr.RecordingStream, model: mujoco.MjModel, root:
             (mujoco.mjtGeom.mjGEOM_BOX, "boxes", lambda k: rr.Boxes3D(
                 half_sizes=size[k], centers=pos[k], quaternions=quat[k], colors=colors[k], fill_mode="solid")),
             (mujoco.mjtGeom.mjGEOM_CYLINDER, "cylinders", lambda k: rr.Cylinders3D(
-                lengths=2 * size[k, 1], radii=size[k, 0], centers=pos[k], quaternions=quat[k], colors=colors[k])),
+                lengths=2 * size[k, 1], radii=size[k, 0], centers=pos[k], quaternions=quat[k], colors=colors[k],
+                fill_mode="solid")),
             (mujoco.mjtGeom.mjGEOM_CAPSULE, "capsules", lambda k: rr.Capsules3D(
                 lengths=2 * size[k, 1], radii=size[k, 0],
                 translations=pos[k] - _axis_z(quat[k]) * size[k, 1:2], quaternions=quat[k], colors=colors[k])),
@@ -115,7 +116,25 @@ def record_episode(
     path.parent.mkdir(parents=True, exist_ok=True)
     temporary = path.with_name(path.name + ".partial")
     recording = rr.RecordingStream("quadrl", recording_id=title, send_properties=False)
-    recording.save(str(temporary), default_blueprint=episode_blueprint())
+    try:
+        recording.save(str(temporary), default_blueprint=episode_blueprint())
+        _log_episode(recording, trace, field, model, title, mesh_vertices)
+        recording.flush()
+    except BaseException:
+        recording.disconnect()
+        temporary.unlink(missing_ok=True)  # no half-written recording is left behind
+        raise
+    recording.disconnect()
+    if not temporary.is_file():
+        raise RuntimeError(f"{temporary}: Rerun wrote no file")
+    temporary.replace(path)
+    return path
+
+
+def _log_episode(
+    recording: rr.RecordingStream, trace: EpisodeTrace, field: Heightfield, model: mujoco.MjModel, title: str,
+    mesh_vertices: int,
+) -> None:
     recording.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     recording.log("world/terrain", rr.Mesh3D(**heightfield_mesh(field, mesh_vertices)), static=True)
     recording.log("description", rr.TextDocument(_describe(trace, title)), static=True)
@@ -141,10 +160,6 @@ def record_episode(
     for k, joint in enumerate(robot.ACTUATOR_NAMES):
         _series(recording, f"plots/joint_torque/{joint}", times, trace.joint_torque[:, k])
         _series(recording, f"plots/joint_position/{joint}", times, trace.joint_position[:, k])
-    recording.flush()
-    recording.disconnect()
-    temporary.replace(path)
-    return path
 
 
 def _describe(trace: EpisodeTrace, title: str) -> str:
