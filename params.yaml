@@ -35,6 +35,9 @@ student:
   seed: 0
   imu: true
   dagger_rounds: 3
+  # Regressing the privileged observation from the history (weight 1) lifted the distance ratio on
+  # hills_rough from 0.33 to 0.65 and gentle_slopes from 0.94 to 0.95 with no extra falls (same teacher).
+  aux_weight: 1.0
 evaluate:
   seed: 30000
   episodes: 16
