@@ -1,12 +1,12 @@
 """The ablation matrix's variants, read back from their folders and aggregated over seeds."""
 
-import json
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from pipeline.params import LEVEL_NAMES
+from pipeline.reporting.inputs import read_json
 from pipeline.teacher.ablation import SUMMARY_FILE
 from pipeline.teacher.train import read_log
 
@@ -22,15 +22,9 @@ class AblationError(ValueError):
 
 
 def _read_summary(path: Path) -> dict:
-    if not path.is_file():
-        raise AblationError(f"{path}: missing (the variant did not finish; rerun `dvc repro`)")
-    try:
-        summary = json.loads(path.read_text())
-    except json.JSONDecodeError as error:
-        raise AblationError(f"{path}: not valid JSON ({error})") from None
-    missing = [key for key in RUN_COLUMNS + ("levels",) if key not in summary]
-    missing += [f"levels.{level}.distance" for level in LEVEL_NAMES
-                if "levels" in summary and "distance" not in summary["levels"].get(level, {})]
+    summary = read_json(path, RUN_COLUMNS + ("levels",), AblationError, "the variant did not finish; rerun `dvc repro`")
+    missing = [f"levels.{level}.distance" for level in LEVEL_NAMES
+               if "distance" not in summary["levels"].get(level, {})]
     if missing:
         raise AblationError(f"{path}: missing keys {missing}")
     return summary

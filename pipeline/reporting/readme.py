@@ -4,7 +4,6 @@ Every number and figure comes from the stage outputs named in `ReportInputs`; no
 """
 
 import itertools
-import json
 import platform
 from dataclasses import dataclass
 from importlib import metadata
@@ -15,6 +14,7 @@ import pandas as pd
 from pipeline.files import atomic_write_text
 from pipeline.params import LEVEL_NAMES, Params
 from pipeline.reporting import ablation, claims, figures
+from pipeline.reporting.inputs import read_json
 from pipeline.reporting.tables import fmt, markdown_table, percent
 
 PACKAGES = ("mujoco", "torch", "stable-baselines3", "gymnasium", "numpy", "dvc", "rerun-sdk", "pydantic", "pandas")
@@ -51,16 +51,7 @@ TEACHER_METRICS = ("value_l2_error", "value_explained_variance", "mean_observed_
 
 
 def _json(path: Path, required: tuple[str, ...]) -> dict:
-    if not Path(path).is_file():
-        raise ReportInputError(f"{path}: missing (run the stage that writes it: `dvc repro`)")
-    try:
-        content = json.loads(Path(path).read_text())
-    except json.JSONDecodeError as error:
-        raise ReportInputError(f"{path}: not valid JSON ({error})") from None
-    missing = [key for key in required if not isinstance(content, dict) or key not in content]
-    if missing:
-        raise ReportInputError(f"{path}: missing keys {missing}")
-    return content
+    return read_json(path, required, ReportInputError, "run the stage that writes it: `dvc repro`")
 
 
 def _csv(path: Path, required: tuple[str, ...]) -> pd.DataFrame:
