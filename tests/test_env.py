@@ -27,6 +27,8 @@ from pipeline.params.env import (
     TerminationParams,
 )
 from pipeline.scene import TERRAIN_GEOM, build_scene
+from pipeline.terrain.heightfield import Heightfield
+from pipeline.terrain.store import TerrainSet
 
 # Written out here, independently of the code: the sizes of every observation field.
 PROPRIO_SIZES = {"joint_pos": 12, "joint_vel": 12, "last_action": 12, "imu_gravity": 3, "imu_gyro": 3, "imu_heading": 2}
@@ -132,6 +134,33 @@ def test_observation_fields_hold_what_they_document(terrains):
     gravity = obs[:, layout.slices["privileged.gravity"]]
     np.testing.assert_allclose(np.linalg.norm(gravity, axis=1), 1.0, atol=1e-5)
     assert np.all(gravity[:, 2] < -0.95)  # standing upright
+
+
+@pytest.mark.parametrize("reach", [0.8, 0.3])
+def test_body_terrain_grid_reaches_as_far_as_the_parameter(reach):
+    """On a uniform 0.1 ramp, each grid point reads the ramp's rise between it and the base: the rows lie
+    evenly from 0.2 m behind the base to `reach` ahead of it, the columns at y = -0.2, 0, 0.2 m."""
+    slope = 0.1
+    x = np.arange(81) * 0.1 - 4.0
+    ramp = Heightfield(np.tile(slope * x, (31, 1)), 0.1)
+    ramp_terrains = TerrainSet({name: ramp for name in LEVEL_NAMES}, spawn_x=-3.0, metadata={})
+    params = env_params(2, observation=ObservationParams(terrain_reach=reach))
+    venv = Go2VecEnv(params, ramp_terrains)
+    obs = venv.reset()
+    layout = venv.layout
+    rows, columns = np.linspace(-0.2, reach, 6), np.array([-0.2, 0.0, 0.2])
+    cos, sin = obs[:, layout.slices["privileged.heading"]].T
+    forward = cos[:, None] * np.repeat(rows, 3)[None] - sin[:, None] * np.tile(columns, 6)[None]
+    base_height = obs[:, layout.slices["privileged.base_height"]]
+    grid = obs[:, layout.slices["privileged.body_terrain"]]
+    np.testing.assert_allclose(base_height - grid, slope * forward, atol=1e-4)
+    description = next(f.description for f in layout.fields if f.name == "body_terrain")
+    assert f"-0.2..{reach:g}" in description
+
+
+def test_terrain_reach_behind_the_grid_is_refused():
+    with pytest.raises(ParamsError, match="env.observation.terrain_reach"):
+        validate_params({"env": {"observation": {"terrain_reach": -0.3}}}, "params.yaml")
 
 
 # --- 2. finiteness and no constant element -----------------------------------------------------

@@ -20,7 +20,7 @@ from pipeline.env.noise import BlockNoise, robot_generators
 from pipeline.env.observations import ObservationLayout, privileged, proprio, proprio_noise_scales
 from pipeline.env.randomization import ModelWriter, PhysicalParameters, draw_physical_parameters, draw_pushes
 from pipeline.env.rewards import RewardFunction, RewardInputs
-from pipeline.env.sensing import Measurements, RobotIndices, measure
+from pipeline.env.sensing import Measurements, RobotIndices, body_grid, measure
 from pipeline.env.terrain_sampling import TerrainStack
 from pipeline.params import LEVEL_NAMES
 from pipeline.params.env import EnvParams
@@ -76,6 +76,7 @@ class LocomotionCore:
         self.foot_radius = float(template.geom_size[robot.foot_geom_ids(template)[0], 0])
         self.writer = ModelWriter(template)
         self.terrain = TerrainStack([terrains.levels[name] for name in LEVEL_NAMES])
+        self.body_grid = body_grid(params.observation.terrain_reach)
         self.spawn_x = terrains.spawn_x
         self.reward_function = RewardFunction(params.reward)
         self.layout = ObservationLayout(params.observation)
@@ -232,7 +233,7 @@ class LocomotionCore:
     def _measure(self) -> Measurements:
         self.measurements = measure(
             self.qpos, self.qvel, self.sensordata, self.qfrc_actuator, self.indices, self.terrain,
-            self.model_levels,
+            self.model_levels, self.body_grid,
         )
         return self.measurements
 

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pipeline.env.randomization import PhysicalParameters
-from pipeline.env.sensing import BODY_GRID, FOOT_RING, Measurements
+from pipeline.env.sensing import BODY_GRID_COLUMNS, BODY_GRID_REAR, BODY_GRID_ROWS, FOOT_RING, Measurements
 from pipeline.params.env import NoiseParams, ObservationParams
 
 
@@ -24,8 +24,10 @@ class Field:
     description: str
 
 
-def group_fields(imu_in_proprio: bool) -> list[Field]:
+def group_fields(params: ObservationParams) -> list[Field]:
     """Every field of both groups, in layout order."""
+    imu_in_proprio = params.imu_in_proprio
+    columns, rows = len(BODY_GRID_COLUMNS), BODY_GRID_ROWS
     proprio = [
         Field("proprio", "joint_pos", 12, "rad", "joint encoder angles minus the home pose (actuator order)"),
         Field("proprio", "joint_vel", 12, "rad/s", "joint encoder velocities"),
@@ -51,8 +53,9 @@ def group_fields(imu_in_proprio: bool) -> list[Field]:
             f"terrain height minus foot height at {len(FOOT_RING)} points within {FOOT_RING[1, 0]:g} m of each foot",
         ),
         Field(
-            "privileged", "body_terrain", len(BODY_GRID), "m",
-            "base height above the terrain on a 6 x 3 grid (x -0.2..0.8, y -0.2..0.2 m, heading frame)",
+            "privileged", "body_terrain", rows * columns, "m",
+            f"base height above the terrain on a {rows} x {columns} grid (x {BODY_GRID_REAR:g}..{params.terrain_reach:g}, "
+            f"y {BODY_GRID_COLUMNS[0]:g}..{BODY_GRID_COLUMNS[-1]:g} m, heading frame)",
         ),
         Field("privileged", "physics", 3, "1, kg, 1", "ground friction, added base mass, motor strength"),
     ]
@@ -64,7 +67,7 @@ class ObservationLayout:
 
     def __init__(self, params: ObservationParams) -> None:
         self.groups = params.groups
-        self.fields = [f for g in params.groups for f in group_fields(params.imu_in_proprio) if f.group == g]
+        self.fields = [f for g in params.groups for f in group_fields(params) if f.group == g]
         self.slices: dict[str, slice] = {}
         start = 0
         for field in self.fields:

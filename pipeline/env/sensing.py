@@ -18,8 +18,21 @@ FOOT_RING = np.concatenate(
     [[[0.0, 0.0]], FOOT_RING_RADIUS * np.stack([np.cos(a := np.arange(8) * np.pi / 4), np.sin(a)], axis=1)]
 )
 """(9, 2) horizontal offsets of the terrain samples around each foot (world-aligned), m."""
-BODY_GRID = np.array([[x, y] for x in (-0.2, 0.0, 0.2, 0.4, 0.6, 0.8) for y in (-0.2, 0.0, 0.2)])
-"""(18, 2) terrain samples around the base in its heading frame (x forward, y left), m."""
+BODY_GRID_REAR = -0.2
+"""x of the rearmost row of the terrain grid under the base, heading frame, m."""
+BODY_GRID_COLUMNS = (-0.2, 0.0, 0.2)
+"""y of the grid's columns, heading frame (left positive), m."""
+BODY_GRID_ROWS = 6
+"""Rows of the grid along x, evenly spaced from BODY_GRID_REAR to the reach."""
+
+
+def body_grid(reach: float) -> np.ndarray:
+    """(18, 2) terrain samples around the base in its heading frame (x forward, y left), m: 6 rows from
+    x = -0.2 m to x = `reach`, 3 columns at y = -0.2, 0, 0.2 m."""
+    if reach <= BODY_GRID_REAR:
+        raise ValueError(f"the terrain grid's reach ({reach} m) must lie ahead of its rear row ({BODY_GRID_REAR} m)")
+    rows = np.round(np.linspace(BODY_GRID_REAR, reach, BODY_GRID_ROWS), 9)  # 0.4, not 0.4000000000000001
+    return np.array([[x, y] for x in rows for y in BODY_GRID_COLUMNS])
 
 
 class RobotIndices:
@@ -69,7 +82,7 @@ class Measurements:
     foot_contact: np.ndarray  # (N, 4) bool
     foot_force: np.ndarray  # (N, 4, 3) ground reaction force on each foot, world frame, N
     foot_terrain: np.ndarray  # (N, 4, 9) terrain height at the ring points minus foot height, m
-    body_terrain: np.ndarray  # (N, 18) base height above the terrain at the grid points, m
+    body_terrain: np.ndarray  # (N, G) base height above the terrain at the grid points, m
     body_contact: np.ndarray  # (N,) bool: base, a hip or a thigh touches the ground
 
 
@@ -81,18 +94,21 @@ def measure(
     indices: RobotIndices,
     terrain: TerrainStack,
     levels: np.ndarray,
+    grid: np.ndarray,
 ) -> Measurements:
-    """Everything observations, rewards and terminations need, from the raw per-robot arrays."""
+    """Everything observations, rewards and terminations need, from the raw per-robot arrays.
+
+    `grid` is the (G, 2) terrain grid under the base in its heading frame (`body_grid`)."""
     rotation = quat_to_matrix(qpos[:, 3:7])
     base_pos = qpos[:, :3]
     foot_pos = sensordata[:, indices.foot_pos]
     n = len(base_pos)
     heading = rotation[:, :2, 0] / np.linalg.norm(rotation[:, :2, 0], axis=1, keepdims=True).clip(1e-9)
-    # One terrain lookup for every point: base (1), feet (4), foot rings (4 x 9), body grid (18).
+    # One terrain lookup for every point: base (1), feet (4), foot rings (4 x 9), body grid (G).
     ring_x = (foot_pos[:, :, 0, None] + FOOT_RING[:, 0]).reshape(n, -1)
     ring_y = (foot_pos[:, :, 1, None] + FOOT_RING[:, 1]).reshape(n, -1)
-    grid_x = base_pos[:, 0, None] + heading[:, 0, None] * BODY_GRID[:, 0] - heading[:, 1, None] * BODY_GRID[:, 1]
-    grid_y = base_pos[:, 1, None] + heading[:, 1, None] * BODY_GRID[:, 0] + heading[:, 0, None] * BODY_GRID[:, 1]
+    grid_x = base_pos[:, 0, None] + heading[:, 0, None] * grid[:, 0] - heading[:, 1, None] * grid[:, 1]
+    grid_y = base_pos[:, 1, None] + heading[:, 1, None] * grid[:, 0] + heading[:, 0, None] * grid[:, 1]
     points_x = np.concatenate([base_pos[:, 0:1], foot_pos[:, :, 0], ring_x, grid_x], axis=1)
     points_y = np.concatenate([base_pos[:, 1:2], foot_pos[:, :, 1], ring_y, grid_y], axis=1)
     ground = terrain.height_at(levels, points_x, points_y)

@@ -49,6 +49,10 @@ class ObservationParams(StrictModel):
     imu_in_proprio: bool = True
     """Include the IMU (projected gravity, gyro, heading) in `proprio`; False is the seed's strict
     encoder-only setting."""
+    terrain_reach: float = Field(0.8, gt=-0.2, le=3.0)
+    """Forward reach of the privileged terrain grid under the base (6 rows from x = -0.2 m to this, heading
+    frame), m. The foot rings already see 0.1 m around each foot; a long reach lets the teacher prepare for
+    terrain that a blind student cannot sense yet."""
     noise: NoiseParams = NoiseParams()
     """Sensor noise on `proprio` (the privileged group is always exact)."""
 
