@@ -1,13 +1,19 @@
-# The pipeline. Each stage is one `quadrl` command; deps list the library modules it imports, params its
-# whole params.yaml section. Reports (text and images) are committed to git (cache: false); data, models
-# and Rerun recordings live in the DVC cache.
+# The pipeline. Each stage is one `quadrl` command; deps list the library modules it imports (stages that
+# never read the student's parameters leave out pipeline/params/student.py), params its whole params.yaml
+# section. Reports (text and images) are committed to git (cache: false); data, models and Rerun recordings
+# live in the DVC cache.
 stages:
   terrain:
     cmd: quadrl terrain --params params.yaml --out data/terrain --previews reports/terrain --recording data/recordings/terrain.rrd
     deps:
       - stages/terrain.py
       - stages/common.py
-      - pipeline/params
+      - pipeline/params/__init__.py
+      - pipeline/params/base.py
+      - pipeline/params/env.py
+      - pipeline/params/terrain.py
+      - pipeline/params/teacher.py
+      - pipeline/params/evaluate.py
       - pipeline/terrain
       - pipeline/files.py
       - pipeline/viz/__init__.py
@@ -26,7 +32,12 @@ stages:
       - data/terrain
       - stages/teacher.py
       - stages/common.py
-      - pipeline/params
+      - pipeline/params/__init__.py
+      - pipeline/params/base.py
+      - pipeline/params/env.py
+      - pipeline/params/terrain.py
+      - pipeline/params/teacher.py
+      - pipeline/params/evaluate.py
       - pipeline/env
       - pipeline/teacher
       - pipeline/evaluation
@@ -119,7 +130,12 @@ stages:
       - pipeline/student
       - pipeline/viz
       - pipeline/reporting/tables.py
-      - pipeline/params
+      - pipeline/params/__init__.py
+      - pipeline/params/base.py
+      - pipeline/params/env.py
+      - pipeline/params/terrain.py
+      - pipeline/params/teacher.py
+      - pipeline/params/evaluate.py
       - pipeline/env
       - pipeline/evaluation
       - pipeline/teacher
@@ -150,7 +166,12 @@ stages:
       - data/terrain
       - stages/ablate.py
       - stages/common.py
-      - pipeline/params
+      - pipeline/params/__init__.py
+      - pipeline/params/base.py
+      - pipeline/params/env.py
+      - pipeline/params/terrain.py
+      - pipeline/params/teacher.py
+      - pipeline/params/evaluate.py
       - pipeline/env
       - pipeline/evaluation
       - pipeline/teacher

@@ -139,7 +139,9 @@ def test_tiny_rollouts_and_student_end_to_end(tiny_run):
         assert (root / "student" / name).is_file()
     lines = (root / "student.csv").read_text().splitlines()
     assert len(lines) == 1 + 2 + 1 and lines[0].startswith("phase,epoch")  # 2 BC epochs + 1 DAgger epoch
-    assert metrics["samples"] > data.num_samples  # DAgger added data
+    dagger_robots = 2 + 2 + 2 + 4  # rollouts.num_envs on each level, twice that on hills_rough
+    assert metrics["samples"] == data.num_samples + dagger_robots * 6  # one round of 6 steps
+    assert torch.get_num_threads() == 1  # train_threads held only during the gradient steps
 
 
 def test_student_refuses_rollouts_of_another_teacher(tiny_run, tmp_path: Path):
@@ -170,3 +172,40 @@ def test_student_policy_starts_every_robot_with_an_empty_history():
     history = policy.driver.buffer.buffer
     np.testing.assert_array_equal(history[0, :, 0], [0, 1, 2, 3])
     np.testing.assert_array_equal(history[1, :, 0], [0, 0, 0, 3])  # robot 1's episode restarted
+
+
+def test_dagger_robots_per_level_follow_the_weights():
+    from pipeline.student.collect import robots_per_level
+
+    assert robots_per_level(32, {}) == {"flat": 32, "gentle_slopes": 32, "steep_slopes": 32, "hills_rough": 32}
+    assert robots_per_level(32, {"steep_slopes": 3.0, "flat": 0.01}) == {
+        "flat": 1, "gentle_slopes": 32, "steep_slopes": 96, "hills_rough": 32,
+    }
+
+
+@pytest.mark.parametrize(
+    ("student", "fragments"),
+    [
+        ({"dagger_level_weights": {"steep_slopes": 0.0}}, ["student.dagger_level_weights", "> 0", "steep_slopes"]),
+        ({"dagger_level_weights": {"moon": 2.0}}, ["student.dagger_level_weights.moon"]),
+        ({"train_threads": 0}, ["student.train_threads"]),
+    ],
+)
+def test_bad_dagger_weights_and_threads_name_the_key(student, fragments):
+    from pipeline.params import ParamsError
+
+    with pytest.raises(ParamsError) as error:
+        validate_params({"student": student}, "params.yaml")
+    for fragment in fragments:
+        assert fragment in str(error.value)
+
+
+def test_torch_threads_are_restored_after_the_block_even_on_error():
+    from pipeline.student.stages import torch_threads
+
+    before = torch.get_num_threads()
+    with pytest.raises(RuntimeError):
+        with torch_threads(before + 1):
+            assert torch.get_num_threads() == before + 1
+            raise RuntimeError("boom")
+    assert torch.get_num_threads() == before

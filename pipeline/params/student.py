@@ -2,9 +2,10 @@
 
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from pipeline.params.base import StrictModel
+from pipeline.params.env import LevelName
 
 
 class RolloutsParams(StrictModel):
@@ -46,7 +47,21 @@ class StudentParams(StrictModel):
     """DAgger rounds after cloning (0 = behaviour cloning only)."""
     dagger_steps_per_level: int = Field(250, ge=1)
     """Control steps per robot per level the student drives in each DAgger round."""
+    dagger_level_weights: dict[LevelName, float] = {}
+    """Robots per level in each DAgger round, as a factor on `rollouts.num_envs` (levels left out: 1).
+    Larger factors spend the rounds where the student falls most."""
     dagger_epochs: int = Field(8, ge=1)
     """Epochs on the aggregated data after each DAgger round."""
+    train_threads: int = Field(1, ge=1, le=64)
+    """Torch threads for the gradient steps (the simulation is idle then). Results are reproducible for a
+    given count, not across counts."""
     aux_weight: float = Field(0.0, ge=0.0)
     """Weight of the auxiliary loss regressing the privileged observation from the history (0 = off)."""
+
+    @field_validator("dagger_level_weights")
+    @classmethod
+    def _weights_give_robots(cls, weights: dict[str, float]) -> dict[str, float]:
+        bad = {level: weight for level, weight in weights.items() if not weight > 0}
+        if bad:
+            raise ValueError(f"every level's weight must be > 0, got {bad}")
+        return weights

@@ -1,6 +1,6 @@
 """Driving robots on a pinned level and recording what the student needs: teacher rollouts and DAgger data."""
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
@@ -71,12 +71,18 @@ def collect(
 
 
 def collect_all_levels(
-    env_params: EnvParams, terrains: TerrainSet, num_envs: int, steps: int, seed: int, teacher: Policy,
-    driver_factory: Callable[[], Driver] | None = None,
+    env_params: EnvParams, terrains: TerrainSet, num_envs: int | Mapping[str, int], steps: int, seed: int,
+    teacher: Policy, driver_factory: Callable[[], Driver] | None = None,
 ) -> Rollouts:
-    """`collect` on every level, streams side by side."""
+    """`collect` on every level, streams side by side; `num_envs` is one count or a count per level."""
     parts = []
     for index, level in enumerate(LEVEL_NAMES):
+        robots = num_envs if isinstance(num_envs, int) else num_envs[level]
         driver = driver_factory() if driver_factory is not None else None
-        parts.append(collect(env_params, terrains, level, num_envs, steps, seed + 1000 * index, teacher, driver))
+        parts.append(collect(env_params, terrains, level, robots, steps, seed + 1000 * index, teacher, driver))
     return Rollouts.concatenate(parts)
+
+
+def robots_per_level(num_envs: int, weights: Mapping[str, float]) -> dict[str, int]:
+    """`num_envs` x each level's weight (1 where none is given), at least one robot."""
+    return {level: max(1, round(num_envs * weights.get(level, 1.0))) for level in LEVEL_NAMES}

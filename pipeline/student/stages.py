@@ -3,6 +3,8 @@
 import json
 import time
 import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -14,9 +16,9 @@ from pipeline.evaluation.episodes import evaluate_levels, run_episodes, summariz
 from pipeline.evaluation.policies import TeacherPolicy
 from pipeline.files import atomic_path, atomic_write_text, sha256_of
 from pipeline.hashing import config_hash
-from pipeline.params import Params
-from pipeline.student.collect import collect_all_levels, proprio_features
-from pipeline.student.dataset import DatasetError, load_rollouts, save_rollouts
+from pipeline.params import LEVEL_NAMES, Params
+from pipeline.student.collect import collect_all_levels, proprio_features, robots_per_level
+from pipeline.student.dataset import DatasetError, Rollouts, load_rollouts, save_rollouts
 from pipeline.student.network import StudentNetwork
 from pipeline.student.train import Dataset, StudentDriver, StudentTrainer, build_network
 from pipeline.teacher.checkpoints import MODEL_FILE
@@ -24,6 +26,28 @@ from pipeline.teacher.train import write_log
 from pipeline.terrain.store import load_terrains
 
 EVAL_SEED = 20_000
+
+
+@contextmanager
+def torch_threads(count: int) -> Iterator[None]:
+    """Torch uses `count` threads inside the block (gradient steps while no simulation runs), then as before."""
+    before = torch.get_num_threads()
+    torch.set_num_threads(count)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
+
+
+def print_phase(row: dict, visited: Rollouts | None = None) -> None:
+    """One progress line after behaviour cloning and after each DAgger round."""
+    line = (f"student: {row['phase']:<9} {row['samples']:>7} training samples | action MSE train "
+            f"{row['train_action_mse']:.4f} validation {row['validation_action_mse']:.4f} | {row['wall_time'] / 60:.1f} min")
+    if visited is not None:  # how often the student fell while it drove, per level
+        falls = [f"{LEVEL_NAMES[level]} {visited.terminated[:, visited.level == level].sum()}"
+                 for level in np.unique(visited.level)]
+        line += " | student falls while driving: " + ", ".join(falls)
+    print(line, flush=True)
 
 
 def teacher_model_hash(teacher_dir: Path) -> str:
@@ -94,20 +118,25 @@ def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_d
     trainer = StudentTrainer(network, settings, (privileged.mean(0), privileged.std(0) + 1e-3))
     dataset = Dataset(features=features)
     dataset.add(bc_data)
-    trainer.fit(dataset, settings.bc_epochs, "bc")
+    with torch_threads(settings.train_threads):
+        trainer.fit(dataset, settings.bc_epochs, "bc")
+    print_phase(trainer.rows[-1])
     train_terrains = load_terrains(terrain_dir, "train")
     proprio_slice = layout.group_slice("proprio")
 
     def driver() -> StudentDriver:
         return StudentDriver(network, features, settings.history_steps)
 
+    dagger_robots = robots_per_level(params.rollouts.num_envs, settings.dagger_level_weights)
     for round_index in range(1, settings.dagger_rounds + 1):
         visited = collect_all_levels(
-            env_params, train_terrains, params.rollouts.num_envs, settings.dagger_steps_per_level,
+            env_params, train_terrains, dagger_robots, settings.dagger_steps_per_level,
             settings.seed + 7919 * round_index, teacher, driver_factory=driver,
         )
         dataset.add(visited)
-        trainer.fit(dataset, settings.dagger_epochs, f"dagger_{round_index}")
+        with torch_threads(settings.train_threads):
+            trainer.fit(dataset, settings.dagger_epochs, f"dagger_{round_index}")
+        print_phase(trainer.rows[-1], visited)
     config = {**settings.model_dump(mode="json"), "features": features.tolist(), "input_dim": len(features),
               "privileged_dim": bc_data.privileged.shape[-1]}
     export_student(network, settings.history_steps, len(features), outputs.model_dir, config)

@@ -78,7 +78,8 @@ class Dataset:
         rows = []
         for k, segment in enumerate(self.segments):
             steps, robots = segment.reward.shape
-            chosen = [r for r in range(robots) if (r % VALIDATION_EVERY == VALIDATION_EVERY - 1) == validation]
+            chosen = np.array([r for r in range(robots) if (r % VALIDATION_EVERY == VALIDATION_EVERY - 1) == validation],
+                              dtype=np.intp)  # an int array even when no stream of this segment is chosen
             t, r = np.meshgrid(np.arange(steps), chosen, indexing="ij")
             rows.append(np.stack([np.full(t.size, k), t.ravel(), r.ravel()], axis=1))
         return np.concatenate(rows) if rows else np.zeros((0, 3), int)
