@@ -89,6 +89,8 @@ def test_report_renders_tables_figures_and_verdicts(stage_outputs):
     assert "adaptive learning rate reaches a higher peak reward than a fixed one: **holds**" in readme
     assert "more robust gaits than c2 = 0: **holds**" in readme
     assert "fall rate at most 5 points higher): **holds**" in readme
+    assert "| 0 % (0–49) |" in readme  # no fall in 4 episodes: the 95 % Wilson interval reaches 49 %
+    assert "one fall is 25 points" in readme
     assert "![flat](terrain/flat.png)" in readme
     for figure in ("teacher_training", "student_training", "teacher_vs_student", "ablation_curves", "ablation_bars"):
         path = outputs.figures / f"{figure}.png"
@@ -188,3 +190,17 @@ def test_ablate_params_reject_duplicates_and_empty_lists():
         validate_params({"ablate": {"seeds": [0, 0]}})
     with pytest.raises(ValueError, match="schedules must list at least one value"):
         validate_params({"ablate": {"schedules": []}})
+
+
+def test_wilson_interval_known_values_and_bad_counts():
+    from pipeline.reporting.stats import rate_with_interval, wilson_interval
+
+    low, high = wilson_interval(8, 16)
+    assert (round(low, 3), round(high, 3)) == (0.28, 0.72)
+    assert wilson_interval(0, 16)[0] == 0.0 and round(wilson_interval(0, 16)[1], 3) == 0.194
+    assert wilson_interval(16, 16)[1] == 1.0 and round(wilson_interval(16, 16)[0], 3) == 0.806
+    assert rate_with_interval(0.375, 16) == "38 % (18–61)"
+    with pytest.raises(ValueError, match="trials must be positive"):
+        wilson_interval(0, 0)
+    with pytest.raises(ValueError, match=r"events must lie in \[0, 4\], got 5"):
+        wilson_interval(5, 4)

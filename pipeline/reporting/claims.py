@@ -92,6 +92,8 @@ def student_near_teacher(metrics: dict) -> Verdict:
         ratio_text = "n/a" if ratio is None else f"{ratio:.2f}"
         parts.append(f"{level} {ratio_text} / {gap * 100:+.0f} pts{'' if ok else ' (misses)'}")
     verdict = "holds" if all(passed) else "does not hold"
+    episodes = metrics["teacher"][LEVEL_NAMES[0]].get("episodes")
+    resolution = f" With {episodes} episodes a level, one fall is {100 / episodes:.3g} points." if episodes else ""
     evidence = (f"Met on {sum(passed)} of {len(passed)} levels. Distance ratio / fall-rate gap: " + "; ".join(parts)
-                + ".")
+                + "." + resolution)
     return Verdict(claim, verdict, evidence)

@@ -15,6 +15,7 @@ from pipeline.files import atomic_write_text
 from pipeline.params import LEVEL_NAMES, Params
 from pipeline.reporting import ablation, claims, figures
 from pipeline.reporting.inputs import read_json
+from pipeline.reporting.stats import rate_with_interval
 from pipeline.reporting.tables import fmt, markdown_table, percent
 
 PACKAGES = ("mujoco", "torch", "stable-baselines3", "gymnasium", "numpy", "dvc", "rerun-sdk", "pydantic", "pandas")
@@ -45,7 +46,7 @@ class ReportOutputs:
     """runs.csv, summary.csv and curves/<schedule>-ent<c2>.csv (DVC plots)."""
 
 
-EVALUATION_METRICS = ("success_rate", "fall_rate", "forward_velocity", "distance", "cost_of_transport",
+EVALUATION_METRICS = ("episodes", "success_rate", "fall_rate", "forward_velocity", "distance", "cost_of_transport",
                       "contact_fraction", "reward_terms")
 TEACHER_METRICS = ("value_l2_error", "value_explained_variance", "mean_observed_return")
 
@@ -204,12 +205,13 @@ def _comparison_section(evaluation: dict, figure: str) -> str:
         t, s = evaluation["teacher"][level], evaluation["student"][level]
         ratio = s["distance"] / t["distance"] if t["distance"] > 0 else None
         for policy, m in (("teacher", t), ("student", s)):
-            rows.append([level if policy == "teacher" else "", policy, percent(m["success_rate"]), m["forward_velocity"],
+            rows.append([level if policy == "teacher" else "", policy, percent(m["success_rate"]),
+                         rate_with_interval(m["fall_rate"], m["episodes"]), m["forward_velocity"],
                          m["distance"], m["cost_of_transport"], m["contact_fraction"],
                          fmt(ratio) if policy == "student" else "",
                          f"{(s['fall_rate'] - t['fall_rate']) * 100:+.0f} pts" if policy == "student" else ""])
-    headers = ["level", "policy", "success", "velocity (m/s)", "distance (m)", "CoT", "contact FL/FR/RL/RR",
-               "distance ratio", "fall gap"]
+    headers = ["level", "policy", "success", "falls (95 % interval)", "velocity (m/s)", "distance (m)", "CoT",
+               "contact FL/FR/RL/RR", "distance ratio", "fall gap"]
     value_rows = [[level, fmt(evaluation["teacher"][level]["value_l2_error"], 4),
                    fmt(evaluation["teacher"][level]["value_explained_variance"]),
                    fmt(evaluation["teacher"][level]["mean_observed_return"])] for level in LEVEL_NAMES]
@@ -220,8 +222,11 @@ def _comparison_section(evaluation: dict, figure: str) -> str:
     return "\n".join([
         "## Teacher and student per level", "",
         "Same seeds for both policies on the evaluation terrains (a separately seeded set). Success: no fall "
-        "during the episode. CoT: mechanical cost of transport, Σ|τ·q̇| dt / (m g distance).", "",
-        markdown_table(headers, rows, "ll" + "r" * 7), f"![teacher vs student]({figure})", "",
+        "during the episode. Falls carry their 95 % Wilson interval: with "
+        f"{evaluation['teacher'][LEVEL_NAMES[0]]['episodes']} episodes a level, one fall is "
+        f"{100 / evaluation['teacher'][LEVEL_NAMES[0]]['episodes']:.3g} points. CoT: mechanical cost of transport, "
+        "Σ|τ·q̇| dt / (m g distance).", "",
+        markdown_table(headers, rows, "ll" + "r" * 8), f"![teacher vs student]({figure})", "",
         "The teacher's value function against the discounted returns it then observed (in its training units, "
         "bootstrapped at the time limit):", "",
         markdown_table(["level", "value L2 error", "explained variance", "mean return"], value_rows),
