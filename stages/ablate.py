@@ -7,6 +7,7 @@ import typer
 
 from pipeline.params import ParamsError
 from pipeline.teacher.ablation import run_variant
+from pipeline.teacher.checkpoints import CheckpointError
 from pipeline.teacher.monitor import TrainingDivergedError
 from pipeline.terrain.store import TerrainFileError
 from stages.common import ParamsOption, TerrainFolder, load_params_or_exit
@@ -28,7 +29,7 @@ def ablate(
     except ParamsError as error:
         typer.echo(f"error: {error}", err=True)
         raise typer.Exit(code=2) from None
-    except (TerrainFileError, TrainingDivergedError) as error:
+    except (TerrainFileError, TrainingDivergedError, CheckpointError) as error:
         typer.echo(f"error: {error}", err=True)
         raise typer.Exit(code=1) from None
     typer.echo(

@@ -28,7 +28,7 @@ def student(
     loaded = load_params_or_exit(params)
     try:
         result = run_student(loaded, rollouts, teacher, terrain, StudentOutputs(out, log, metrics))
-    except (DatasetError, FileNotFoundError, TerrainFileError, ValueError) as error:
+    except (DatasetError, FileNotFoundError, TerrainFileError) as error:
         typer.echo(f"error: {error}", err=True)
         raise typer.Exit(code=1) from None
     for level, row in result["student_vs_teacher"].items():

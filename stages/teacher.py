@@ -10,6 +10,7 @@ import typer
 from pipeline.evaluation.episodes import evaluate_levels
 from pipeline.evaluation.policies import TeacherPolicy
 from pipeline.files import atomic_write_text
+from pipeline.teacher.checkpoints import CheckpointError
 from pipeline.teacher.monitor import TrainingDivergedError
 from pipeline.teacher.train import TeacherOutputs, train_teacher
 from pipeline.terrain.store import TerrainFileError, load_terrains
@@ -39,7 +40,7 @@ def teacher(
         manifest = train_teacher(
             loaded, terrain, TeacherOutputs(model_dir=out, checkpoint_dir=checkpoints, log_csv=log), progress
         )
-    except (TerrainFileError, TrainingDivergedError, ValueError) as error:
+    except (TerrainFileError, TrainingDivergedError, CheckpointError) as error:
         typer.echo(f"error: {error}", err=True)
         raise typer.Exit(code=1) from None
     typer.echo(f"teacher: {manifest['timesteps']} steps in {manifest['wall_time_s'] / 60:.1f} min -> {out}")

@@ -209,3 +209,12 @@ def test_torch_threads_are_restored_after_the_block_even_on_error():
             assert torch.get_num_threads() == before + 1
             raise RuntimeError("boom")
     assert torch.get_num_threads() == before
+
+
+def test_a_student_imu_the_environment_does_not_measure_is_a_params_error():
+    from pipeline.params import ParamsError
+
+    with pytest.raises(ParamsError, match="student.imu is true but env.observation.imu_in_proprio is false"):
+        validate_params({"env": {"observation": {"imu_in_proprio": False}}}, "params.yaml")
+    strict = validate_params({"env": {"observation": {"imu_in_proprio": False}}, "student": {"imu": False}})
+    assert not strict.student.imu

@@ -133,10 +133,27 @@ def test_adaptive_schedule_moves_the_optimizer_rate(tiny_terrain: Path, tmp_path
     assert len(rates) > 1 or rates != {5e-4}
 
 
-def test_bad_minibatch_count_is_a_clear_error(tiny_terrain: Path, tmp_path: Path):
-    bad = validate_params({**TINY_TEACHER, "teacher": {**TINY_TEACHER["teacher"], "ppo": {"n_steps": 15, "num_minibatches": 7}}})
-    with pytest.raises(ValueError, match=r"teacher.ppo.num_minibatches \(7\) must divide num_envs x n_steps \(60\)"):
-        train_teacher(bad, tiny_terrain, _outputs(tmp_path), show_progress=False)
+@pytest.mark.parametrize("state", ["{not json", '{"timesteps": 5}', '{"folder": "x", "config_hash": "abc", "timesteps": "many"}'])
+def test_a_damaged_checkpoint_state_is_refused_not_overwritten(tmp_path: Path, state: str):
+    from pipeline.teacher.checkpoints import CheckpointError
+
+    (tmp_path / "state.json").write_text(state)
+    (tmp_path / "step_000000000100").mkdir()
+    with pytest.raises(CheckpointError, match=rf"state.json: unreadable checkpoint state .*delete {tmp_path}"):
+        CheckpointStore(tmp_path, "abc").latest()
+    assert (tmp_path / "step_000000000100").is_dir() and (tmp_path / "state.json").read_text() == state
+
+
+def test_bad_minibatch_count_is_a_clear_params_error():
+    from pipeline.params import ParamsError
+
+    teacher = {**TINY_TEACHER["teacher"], "ppo": {"n_steps": 15, "num_minibatches": 7}}
+    robots = TINY_TEACHER["env"]["num_envs"]
+    with pytest.raises(ParamsError, match=rf"(?s)params.yaml: .*teacher.ppo.num_minibatches \(7\) must divide "
+                                          rf"env.num_envs x teacher.ppo.n_steps \({robots} x 15 = {robots * 15}\)"):
+        validate_params({**TINY_TEACHER, "teacher": teacher}, "params.yaml")
+    with pytest.raises(ParamsError, match=r"must divide teacher.num_envs x teacher.ppo.n_steps \(5 x 15 = 75\)"):
+        validate_params({**TINY_TEACHER, "teacher": {**teacher, "num_envs": 5}}, "params.yaml")
 
 
 def test_a_killed_run_resumes_from_its_last_checkpoint(tiny_terrain: Path, tmp_path: Path, monkeypatch):

@@ -5,9 +5,10 @@ These models are the only source of defaults. `load_params` turns any problem wi
 """
 
 from pathlib import Path
+from typing import Self
 
 import yaml
-from pydantic import Field, ValidationError
+from pydantic import Field, ValidationError, model_validator
 
 from pipeline.params.base import StrictModel
 from pipeline.params.env import EnvParams
@@ -41,12 +42,31 @@ class Params(StrictModel):
     ablate: AblateParams = Field(default_factory=AblateParams)
     """Stage `ablate`: teacher variants over schedule x entropy coefficient x seed."""
 
+    @model_validator(mode="after")
+    def _sections_agree(self) -> Self:
+        if self.student.imu and not self.env.observation.imu_in_proprio:
+            raise ValueError(
+                "student.imu is true but env.observation.imu_in_proprio is false: the student can only see an IMU "
+                "that the environment measures (set student.imu: false for the strict setting)"
+            )
+        robots, robots_key = ((self.env.num_envs, "env.num_envs") if self.teacher.num_envs is None
+                              else (self.teacher.num_envs, "teacher.num_envs"))
+        rollout = robots * self.teacher.ppo.n_steps
+        if rollout % self.teacher.ppo.num_minibatches:
+            raise ValueError(
+                f"teacher.ppo.num_minibatches ({self.teacher.ppo.num_minibatches}) must divide {robots_key} x "
+                f"teacher.ppo.n_steps ({robots} x {self.teacher.ppo.n_steps} = {rollout})"
+            )
+        return self
+
 
 def _dotted(location: tuple) -> str:
     return ".".join(str(part) for part in location) or "<top level>"
 
 
 def _describe(error: dict) -> str:
+    if not error["loc"]:  # a rule across sections names its keys itself
+        return error["msg"].removeprefix("Value error, ")
     key = _dotted(error["loc"])
     if error["type"] == "extra_forbidden":
         return f"{key}: unknown key (check the spelling; `quadrl params` lists every valid key)"

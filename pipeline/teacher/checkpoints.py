@@ -22,6 +22,10 @@ NORMALIZER_FILE = "vecnormalize.pkl"
 LOG_FILE = "log.csv"
 
 
+class CheckpointError(RuntimeError):
+    """A checkpoint folder whose state file cannot be read."""
+
+
 @dataclass(frozen=True)
 class Checkpoint:
     folder: Path
@@ -54,12 +58,16 @@ class CheckpointStore:
             return None
         try:
             state = json.loads(path.read_text())
-        except json.JSONDecodeError:
+            folder, digest, timesteps = self.root / state["folder"], state["config_hash"], int(state["timesteps"])
+        except (json.JSONDecodeError, KeyError, TypeError, ValueError) as error:
+            # state.json is replaced atomically, so this is outside damage: refuse rather than train over it
+            raise CheckpointError(
+                f"{path}: unreadable checkpoint state ({type(error).__name__}: {error}); delete {self.root} "
+                "to train from scratch"
+            ) from None
+        if digest != self.config_hash or not (folder / MODEL_FILE).is_file():
             return None
-        folder = self.root / state.get("folder", "")
-        if state.get("config_hash") != self.config_hash or not (folder / MODEL_FILE).is_file():
-            return None
-        return Checkpoint(folder, int(state["timesteps"]), state)
+        return Checkpoint(folder, timesteps, state)
 
     def save(self, timesteps: int, write_files, extra: dict | None = None) -> Checkpoint:
         """Call `write_files(folder)` on a fresh temporary folder, then publish it as the latest checkpoint."""
