@@ -40,7 +40,7 @@ student:
   aux_weight: 1.0
 evaluate:
   seed: 30000
-  episodes: 16
+  episodes: 64
 ablate:
   # dvc.yaml expands the ablation matrix from these three lists (one `ablate@...` stage per combination).
   schedules: [fixed, adaptive]

@@ -12,8 +12,9 @@ class EvaluateParams(StrictModel):
 
     seed: int = Field(30_000, ge=0)
     """Seed of the evaluation robots' random streams (level k uses seed + k)."""
-    episodes: int = Field(16, ge=1)
-    """Episodes per policy and level (one robot each, run side by side)."""
+    episodes: int = Field(64, ge=1)
+    """Episodes per policy and level (one robot each, run side by side). With 64 one fall is 1.6 points and
+    the 95 % interval of a 19 % fall rate (12 of 64) spans 11-30 %; with 16 episodes (3 falls), 7-43 %."""
     record: bool = True
     """Write one Rerun recording per policy and level (the first episode)."""
     recording_mesh_vertices: int = Field(6_000, ge=4)

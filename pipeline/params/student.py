@@ -52,9 +52,9 @@ class StudentParams(StrictModel):
     Larger factors spend the rounds where the student falls most."""
     dagger_epochs: int = Field(8, ge=1)
     """Epochs on the aggregated data after each DAgger round."""
-    train_threads: int = Field(1, ge=1, le=64)
-    """Torch threads for the gradient steps (the simulation is idle then). Results are reproducible for a
-    given count, not across counts."""
+    train_threads: int = Field(2, ge=1, le=64)
+    """Torch threads for the gradient steps (the simulation is idle then; 2 made the stage 1.4x faster on
+    2 cores). Results are reproducible for a given count, not across counts."""
     aux_weight: float = Field(0.0, ge=0.0)
     """Weight of the auxiliary loss regressing the privileged observation from the history (0 = off)."""
 
