@@ -201,7 +201,7 @@ def test_bad_dagger_weights_and_threads_name_the_key(student, fragments):
 
 
 def test_torch_threads_are_restored_after_the_block_even_on_error():
-    from pipeline.student.stages import torch_threads
+    from pipeline.student.train import torch_threads
 
     before = torch.get_num_threads()
     with pytest.raises(RuntimeError):

@@ -28,9 +28,7 @@ BODY_GRID_ROWS = 6
 
 def body_grid(reach: float) -> np.ndarray:
     """(18, 2) terrain samples around the base in its heading frame (x forward, y left), m: 6 rows from
-    x = -0.2 m to x = `reach`, 3 columns at y = -0.2, 0, 0.2 m."""
-    if reach <= BODY_GRID_REAR:
-        raise ValueError(f"the terrain grid's reach ({reach} m) must lie ahead of its rear row ({BODY_GRID_REAR} m)")
+    x = -0.2 m to x = `reach` (> -0.2, checked by `ObservationParams`), 3 columns at y = -0.2, 0, 0.2 m."""
     rows = np.round(np.linspace(BODY_GRID_REAR, reach, BODY_GRID_ROWS), 9)  # 0.4, not 0.4000000000000001
     return np.array([[x, y] for x in rows for y in BODY_GRID_COLUMNS])
 

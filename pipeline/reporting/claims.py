@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pipeline.params import LEVEL_NAMES
+from pipeline.reporting.stats import one_fall_in_points
 
 DISTANCE_RATIO_BAR = 0.9
 FALL_GAP_BAR = 0.05
@@ -93,7 +94,7 @@ def student_near_teacher(metrics: dict) -> Verdict:
         parts.append(f"{level} {ratio_text} / {gap * 100:+.0f} pts{'' if ok else ' (misses)'}")
     verdict = "holds" if all(passed) else "does not hold"
     episodes = metrics["teacher"][LEVEL_NAMES[0]].get("episodes")
-    resolution = f" With {episodes} episodes a level, one fall is {100 / episodes:.3g} points." if episodes else ""
+    resolution = f" {one_fall_in_points(episodes)}" if episodes else ""
     evidence = (f"Met on {sum(passed)} of {len(passed)} levels. Distance ratio / fall-rate gap: " + "; ".join(parts)
                 + "." + resolution)
     return Verdict(claim, verdict, evidence)

@@ -15,7 +15,7 @@ from pipeline.files import atomic_write_text
 from pipeline.params import LEVEL_NAMES, Params
 from pipeline.reporting import ablation, claims, figures
 from pipeline.reporting.inputs import read_json
-from pipeline.reporting.stats import rate_with_interval
+from pipeline.reporting.stats import one_fall_in_points, rate_with_interval
 from pipeline.reporting.tables import fmt, markdown_table, percent
 
 PACKAGES = ("mujoco", "torch", "stable-baselines3", "gymnasium", "numpy", "dvc", "rerun-sdk", "pydantic", "pandas")
@@ -222,10 +222,9 @@ def _comparison_section(evaluation: dict, figure: str) -> str:
     return "\n".join([
         "## Teacher and student per level", "",
         "Same seeds for both policies on the evaluation terrains (a separately seeded set). Success: no fall "
-        "during the episode. Falls carry their 95 % Wilson interval: with "
-        f"{evaluation['teacher'][LEVEL_NAMES[0]]['episodes']} episodes a level, one fall is "
-        f"{100 / evaluation['teacher'][LEVEL_NAMES[0]]['episodes']:.3g} points. CoT: mechanical cost of transport, "
-        "Σ|τ·q̇| dt / (m g distance).", "",
+        "during the episode. Falls carry their 95 % Wilson interval. "
+        f"{one_fall_in_points(evaluation['teacher'][LEVEL_NAMES[0]]['episodes'])} CoT: mechanical cost of "
+        "transport, Σ|τ·q̇| dt / (m g distance).", "",
         markdown_table(headers, rows, "ll" + "r" * 8), f"![teacher vs student]({figure})", "",
         "The teacher's value function against the discounted returns it then observed (in its training units, "
         "bootstrapped at the time limit):", "",

@@ -23,3 +23,8 @@ def rate_with_interval(rate: float, trials: int) -> str:
     """`rate` of `trials` episodes as "38 % (18–61)": the percentage and its 95 % Wilson interval."""
     low, high = wilson_interval(round(rate * trials), trials)
     return f"{100 * rate:.0f} % ({100 * low:.0f}–{100 * high:.0f})"
+
+
+def one_fall_in_points(episodes: int) -> str:
+    """How far one fall moves a fall rate measured over `episodes` episodes, as a sentence."""
+    return f"With {episodes} episodes a level, one fall is {100 / episodes:.3g} points."

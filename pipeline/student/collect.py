@@ -71,15 +71,14 @@ def collect(
 
 
 def collect_all_levels(
-    env_params: EnvParams, terrains: TerrainSet, num_envs: int | Mapping[str, int], steps: int, seed: int,
+    env_params: EnvParams, terrains: TerrainSet, robots: Mapping[str, int], steps: int, seed: int,
     teacher: Policy, driver_factory: Callable[[], Driver] | None = None,
 ) -> Rollouts:
-    """`collect` on every level, streams side by side; `num_envs` is one count or a count per level."""
+    """`collect` on every level with `robots[level]` robots (see `robots_per_level`), streams side by side."""
     parts = []
     for index, level in enumerate(LEVEL_NAMES):
-        robots = num_envs if isinstance(num_envs, int) else num_envs[level]
         driver = driver_factory() if driver_factory is not None else None
-        parts.append(collect(env_params, terrains, level, robots, steps, seed + 1000 * index, teacher, driver))
+        parts.append(collect(env_params, terrains, level, robots[level], steps, seed + 1000 * index, teacher, driver))
     return Rollouts.concatenate(parts)
 
 

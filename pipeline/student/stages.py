@@ -3,8 +3,6 @@
 import json
 import time
 import warnings
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,17 +24,6 @@ from pipeline.teacher.train import write_log
 from pipeline.terrain.store import load_terrains
 
 EVAL_SEED = 20_000
-
-
-@contextmanager
-def torch_threads(count: int) -> Iterator[None]:
-    """Torch uses `count` threads inside the block (gradient steps while no simulation runs), then as before."""
-    before = torch.get_num_threads()
-    torch.set_num_threads(count)
-    try:
-        yield
-    finally:
-        torch.set_num_threads(before)
 
 
 def print_phase(row: dict, visited: Rollouts | None = None) -> None:
@@ -62,7 +49,7 @@ def run_rollouts(params: Params, teacher_dir: Path, terrain_dir: Path, out: Path
     env_params = params.env
     teacher = TeacherPolicy(teacher_dir, deterministic=settings.deterministic)
     rollouts = collect_all_levels(
-        env_params, load_terrains(terrain_dir, "train"), settings.num_envs, settings.steps_per_level,
+        env_params, load_terrains(terrain_dir, "train"), robots_per_level(settings.num_envs, {}), settings.steps_per_level,
         settings.seed, teacher,
     )
     metadata = {
@@ -118,8 +105,7 @@ def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_d
     trainer = StudentTrainer(network, settings, (privileged.mean(0), privileged.std(0) + 1e-3))
     dataset = Dataset(features=features)
     dataset.add(bc_data)
-    with torch_threads(settings.train_threads):
-        trainer.fit(dataset, settings.bc_epochs, "bc")
+    trainer.fit(dataset, settings.bc_epochs, "bc")
     print_phase(trainer.rows[-1])
     train_terrains = load_terrains(terrain_dir, "train")
     proprio_slice = layout.group_slice("proprio")
@@ -134,8 +120,7 @@ def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_d
             settings.seed + 7919 * round_index, teacher, driver_factory=driver,
         )
         dataset.add(visited)
-        with torch_threads(settings.train_threads):
-            trainer.fit(dataset, settings.dagger_epochs, f"dagger_{round_index}")
+        trainer.fit(dataset, settings.dagger_epochs, f"dagger_{round_index}")
         print_phase(trainer.rows[-1], visited)
     config = {**settings.model_dump(mode="json"), "features": features.tolist(), "input_dim": len(features),
               "privileged_dim": bc_data.privileged.shape[-1]}

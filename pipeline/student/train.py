@@ -1,6 +1,8 @@
 """Behaviour cloning on teacher rollouts, then DAgger rounds; per-epoch log rows."""
 
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -14,6 +16,17 @@ from pipeline.student.network import StudentNetwork
 
 VALIDATION_EVERY = 10
 """Every this-th robot stream is held out for validation."""
+
+
+@contextmanager
+def torch_threads(count: int) -> Iterator[None]:
+    """Torch uses `count` threads inside the block, then as many as before."""
+    before = torch.get_num_threads()
+    torch.set_num_threads(count)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
 
 
 class StudentDriver:
@@ -78,8 +91,7 @@ class Dataset:
         rows = []
         for k, segment in enumerate(self.segments):
             steps, robots = segment.reward.shape
-            chosen = np.array([r for r in range(robots) if (r % VALIDATION_EVERY == VALIDATION_EVERY - 1) == validation],
-                              dtype=np.intp)  # an int array even when no stream of this segment is chosen
+            chosen = np.flatnonzero((np.arange(robots) % VALIDATION_EVERY == VALIDATION_EVERY - 1) == validation)
             t, r = np.meshgrid(np.arange(steps), chosen, indexing="ij")
             rows.append(np.stack([np.full(t.size, k), t.ravel(), r.ravel()], axis=1))
         return np.concatenate(rows) if rows else np.zeros((0, 3), int)
@@ -128,6 +140,10 @@ class StudentTrainer:
         return action_loss, nn.functional.mse_loss(self.network.auxiliary(windows), target)
 
     def fit(self, dataset: Dataset, epochs: int, phase: str) -> None:
+        with torch_threads(self.params.train_threads):  # no simulation runs during the gradient steps
+            self._fit(dataset, epochs, phase)
+
+    def _fit(self, dataset: Dataset, epochs: int, phase: str) -> None:
         train_rows, validation_rows = dataset.samples(False), dataset.samples(True)
         size = self.params.batch_size
         for epoch in range(1, epochs + 1):
