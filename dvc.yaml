@@ -86,7 +86,7 @@ stages:
     outs:
       - data/rollouts
   student:
-    cmd: quadrl student --params params.yaml --rollouts data/rollouts --teacher data/teacher --terrain data/terrain --out data/student --log reports/student/training.csv --metrics reports/student/metrics.json
+    cmd: quadrl student --params params.yaml --rollouts data/rollouts --teacher data/teacher --terrain data/terrain --out data/student --log reports/student/training.csv --finetune-log reports/student/finetune.csv --metrics reports/student/metrics.json
     deps:
       - data/rollouts
       - data/teacher
@@ -109,6 +109,8 @@ stages:
       - rollouts
       - student
       - teacher.eval_episodes
+      - teacher.ppo
+      - teacher.policy
     outs:
       - data/student
     metrics:
@@ -118,6 +120,9 @@ stages:
       - reports/student/training.csv:
           cache: false
           x: epoch
+      - reports/student/finetune.csv:
+          cache: false
+          x: timesteps
 
   evaluate:
     cmd: quadrl evaluate --params params.yaml --teacher data/teacher --student data/student --terrain data/terrain --metrics reports/metrics.json --table reports/evaluation --recordings data/recordings/evaluation
@@ -251,6 +256,11 @@ plots:
       x: epoch
       y:
         reports/student/training.csv: [train_action_mse, validation_action_mse]
+  - student_finetune:
+      title: Student PPO fine-tuning, falls per episode and distance walked (m)
+      x: timesteps
+      y:
+        reports/student/finetune.csv: [fall_rate, distance]
   - teacher_optimization:
       title: Teacher learning rate, approx KL, explained variance
       x: timesteps

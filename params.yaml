@@ -34,7 +34,9 @@ rollouts:
 student:
   seed: 0
   imu: true
-  dagger_rounds: 3
+  # Two DAgger rounds, then 2.5 M steps of PPO fine-tuning with the teacher's critic (student.finetune): on the
+  # hard levels the fine-tuning walked 2x farther than DAgger alone (student-stage check, 16 episodes).
+  dagger_rounds: 2
   # Regressing the privileged observation from the history (weight 1) lifted the distance ratio on
   # hills_rough from 0.33 to 0.65 and gentle_slopes from 0.94 to 0.95 with no extra falls (same teacher).
   aux_weight: 1.0

@@ -1,4 +1,4 @@
-"""`quadrl student`: train the proprioceptive student (behaviour cloning, then DAgger)."""
+"""`quadrl student`: train the proprioceptive student (behaviour cloning, DAgger, optional PPO fine-tuning)."""
 
 from pathlib import Path
 from typing import Annotated
@@ -20,14 +20,18 @@ def student(
     log: Annotated[Path, typer.Option(help="Per-epoch training log (CSV, DVC plots).")] = Path(
         "reports/student/training.csv"
     ),
+    finetune_log: Annotated[Path, typer.Option(help="Per-iteration log of the PPO fine-tuning (CSV, DVC plots).")] = Path(
+        "reports/student/finetune.csv"
+    ),
     metrics: Annotated[Path, typer.Option(help="Student vs teacher per level (DVC metrics).")] = Path(
         "reports/student/metrics.json"
     ),
 ) -> None:
-    """Clone the teacher from its rollouts, run DAgger rounds, export, and compare with the teacher per level."""
+    """Clone the teacher from its rollouts, run DAgger rounds, fine-tune with PPO (optional), export, and compare
+    with the teacher per level."""
     loaded = load_params_or_exit(params)
     try:
-        result = run_student(loaded, rollouts, teacher, terrain, StudentOutputs(out, log, metrics))
+        result = run_student(loaded, rollouts, teacher, terrain, StudentOutputs(out, log, metrics, finetune_log))
     except (DatasetError, FileNotFoundError, TerrainFileError) as error:
         typer.echo(f"error: {error}", err=True)
         raise typer.Exit(code=1) from None

@@ -61,7 +61,7 @@ def stage_outputs(tmp_path: Path) -> tuple[ReportInputs, ReportOutputs]:
     pd.DataFrame({"phase": ["bc", "bc", "dagger_1"], "epoch": [1, 2, 3], "train_action_mse": [0.3, 0.2, 0.1],
                   "validation_action_mse": [0.3, 0.25, 0.2]}).to_csv(reports / "student" / "training.csv", index=False)
     (reports / "student" / "metrics.json").write_text(json.dumps(
-        {"dagger_rounds": 1, "imu": True, "samples": 100, "wall_time_s": 30.0}))
+        {"dagger_rounds": 1, "imu": True, "samples": 100, "finetune_timesteps": 64, "wall_time_s": 30.0}))
     (reports / "metrics.json").write_text(json.dumps(evaluation()))
     (reports / "evaluation" / "run.json").write_text(json.dumps(
         {"wall_time_s": 5.0, "episodes": 4, "seed": 1, "recording_bytes": {"teacher_flat.rrd": 1_500_000}}))

@@ -132,7 +132,7 @@ def test_tiny_rollouts_and_student_end_to_end(tiny_run):
     data, manifest = load_rollouts(root / "rollouts")
     assert data.proprio.shape == (12, 8, 44) and data.privileged.shape[-1] == 86
     assert sorted(set(data.level.tolist())) == [0, 1, 2, 3] and np.all(np.abs(data.action) <= 1)
-    outputs = StudentOutputs(root / "student", root / "student.csv", root / "metrics.json")
+    outputs = StudentOutputs(root / "student", root / "student.csv", root / "metrics.json", root / "finetune.csv")
     metrics = run_student(params, root / "rollouts", root / "teacher", root / "terrain", outputs)
     assert set(metrics["student_vs_teacher"]) == {"flat", "gentle_slopes", "steep_slopes", "hills_rough"}
     for name in ("student.pt", "student_script.pt", "normalization.json"):
@@ -142,6 +142,9 @@ def test_tiny_rollouts_and_student_end_to_end(tiny_run):
     dagger_robots = 2 + 2 + 2 + 4  # rollouts.num_envs on each level, twice that on hills_rough
     assert metrics["samples"] == data.num_samples + dagger_robots * 6  # one round of 6 steps
     assert torch.get_num_threads() == 1  # train_threads held only during the gradient steps
+    finetune_rows = (root / "finetune.csv").read_text().splitlines()
+    assert len(finetune_rows) == 1 + 2 and finetune_rows[0].startswith("iteration,timesteps")  # 2 PPO iterations
+    assert metrics["finetune_timesteps"] == 128
 
 
 def test_student_refuses_rollouts_of_another_teacher(tiny_run, tmp_path: Path):
@@ -152,7 +155,7 @@ def test_student_refuses_rollouts_of_another_teacher(tiny_run, tmp_path: Path):
     manifest = json.loads((tmp_path / "rollouts" / "manifest.json").read_text())
     manifest["teacher_model_hash"] = "0" * 16
     (tmp_path / "rollouts" / "manifest.json").write_text(json.dumps(manifest))
-    outputs = StudentOutputs(tmp_path / "student", tmp_path / "s.csv", tmp_path / "m.json")
+    outputs = StudentOutputs(tmp_path / "student", tmp_path / "s.csv", tmp_path / "m.json", tmp_path / "f.csv")
     with pytest.raises(DatasetError, match="recorded with another teacher"):
         run_student(params, tmp_path / "rollouts", root / "teacher", root / "terrain", outputs)
 

@@ -21,6 +21,22 @@ class RolloutsParams(StrictModel):
     """Record the teacher's mean action (True) or a sample with its exploration noise (False)."""
 
 
+class FinetuneParams(StrictModel):
+    """PPO fine-tuning of the student's action head after DAgger, with the teacher's critic (off at 0 steps).
+    The other PPO settings (gamma, lambda, clip, n_steps, minibatches, epochs) are the teacher's."""
+
+    timesteps: int = Field(2_500_000, ge=0)
+    """Environment steps of fine-tuning, summed over robots (0 = no fine-tuning; 2.5 M take about 10 min)."""
+    critic_warmup_timesteps: int = Field(100_000, ge=0)
+    """First steps in which only the critic learns (the student acts, its head frozen)."""
+    learning_rate: float = Field(3e-4, gt=0.0, le=1.0)
+    """Adam learning rate of the fine-tuning."""
+    log_std: float = Field(-1.0, le=1.0)
+    """Log standard deviation of the exploration noise around the student's action."""
+    ent_coef: float = Field(0.0, ge=0.0)
+    """Entropy bonus coefficient."""
+
+
 class StudentParams(StrictModel):
     """Proprioceptive student trained by behaviour cloning and DAgger (stage `student`)."""
 
@@ -43,7 +59,7 @@ class StudentParams(StrictModel):
     """Minibatch size."""
     bc_epochs: int = Field(20, ge=1)
     """Epochs of behaviour cloning on the teacher rollouts."""
-    dagger_rounds: int = Field(3, ge=0)
+    dagger_rounds: int = Field(2, ge=0)
     """DAgger rounds after cloning (0 = behaviour cloning only)."""
     dagger_steps_per_level: int = Field(250, ge=1)
     """Control steps per robot per level the student drives in each DAgger round."""
@@ -57,6 +73,8 @@ class StudentParams(StrictModel):
     2 cores). Results are reproducible for a given count, not across counts."""
     aux_weight: float = Field(0.0, ge=0.0)
     """Weight of the auxiliary loss regressing the privileged observation from the history (0 = off)."""
+    finetune: FinetuneParams = FinetuneParams()
+    """Optional PPO fine-tuning after DAgger (robots start uniformly on every level, adaptive curriculum)."""
 
     @field_validator("dagger_level_weights")
     @classmethod

@@ -77,7 +77,7 @@ def build_report(params: Params, inputs: ReportInputs, outputs: ReportOutputs) -
     teacher_log = _csv(inputs.teacher_log, ("timesteps", "mean_return", "forward_velocity", "fall_rate"))
     student_log = _csv(inputs.student_log, ("train_action_mse",))
     teacher_metrics = _json(inputs.teacher_metrics, ("timesteps", "training_wall_time_s", "levels"))
-    student_metrics = _json(inputs.student_metrics, ("dagger_rounds", "imu", "samples"))
+    student_metrics = _json(inputs.student_metrics, ("dagger_rounds", "imu", "samples", "finetune_timesteps"))
     rollouts = _json(inputs.rollouts_manifest, ("samples",))
     evaluation = _json(inputs.evaluation_metrics, ("teacher", "student"))
     evaluation_run = _json(inputs.evaluation_run, ("episodes", "seed"))
@@ -161,8 +161,9 @@ def _what_was_run(params: Params, teacher_metrics, rollouts, student_metrics, ev
              f"- Rollouts: {rollouts['samples']:,} teacher samples.",
              f"- Student: {student.encoder.upper()} encoder over {student.history_steps} steps of "
              f"{'joint encoders, previous actions and IMU' if student.imu else 'joint encoders and previous actions'}, "
-             f"{student.bc_epochs} behaviour-cloning epochs, {student.dagger_rounds} DAgger rounds, "
-             f"{student_metrics['samples']:,} samples in the end.",
+             f"{student.bc_epochs} behaviour-cloning epochs, {student.dagger_rounds} DAgger rounds "
+             f"({student_metrics['samples']:,} samples in the end), "
+             f"{student_metrics['finetune_timesteps']:,} steps of PPO fine-tuning.",
              f"- Evaluation: {evaluation_run['episodes']} episodes per policy and level on the evaluation terrains "
              f"(seed {evaluation_run['seed']}).",
              f"- Ablation: {len(runs)} teacher runs of {params.ablate.total_timesteps:,} steps each.", "",
@@ -238,7 +239,9 @@ def _student_section(student_metrics: dict, figure: str) -> str:
     return "\n".join([
         "## Student training", "", f"![student training]({figure})", "",
         f"DAgger rounds: {student_metrics['dagger_rounds']}; IMU in the input: "
-        f"{'yes' if student_metrics['imu'] else 'no (strict setting)'}; {student_metrics['samples']:,} samples.", "",
+        f"{'yes' if student_metrics['imu'] else 'no (strict setting)'}; {student_metrics['samples']:,} samples; "
+        f"PPO fine-tuning with the teacher's critic: {student_metrics['finetune_timesteps']:,} steps "
+        "(`reports/student/finetune.csv`).", "",
     ])
 
 

@@ -10,6 +10,7 @@ import numpy as np
 import torch
 
 from pipeline.env.observations import ObservationLayout
+from pipeline.env.vec_env import Go2VecEnv
 from pipeline.evaluation.episodes import evaluate_levels, run_episodes, summarize
 from pipeline.evaluation.policies import TeacherPolicy
 from pipeline.files import atomic_path, atomic_write_text, sha256_of
@@ -17,6 +18,9 @@ from pipeline.hashing import config_hash
 from pipeline.params import LEVEL_NAMES, Params
 from pipeline.student.collect import collect_all_levels, proprio_features, robots_per_level
 from pipeline.student.dataset import DatasetError, Rollouts, load_rollouts, save_rollouts
+from pipeline.student.finetune import (
+    FinetuneMonitor, StudentViewEnv, copy_policy_into_head, finetune, finetune_env_params, make_finetune_ppo,
+)
 from pipeline.student.network import StudentNetwork
 from pipeline.student.train import Dataset, StudentDriver, StudentTrainer, build_network
 from pipeline.teacher.checkpoints import MODEL_FILE
@@ -69,6 +73,8 @@ class StudentOutputs:
     """student.pt (weights + config), student_script.pt (TorchScript), normalization.json."""
     log_csv: Path
     metrics: Path
+    finetune_csv: Path
+    """One row per PPO iteration of the fine-tuning (empty when `student.finetune.timesteps` is 0)."""
 
 
 def export_student(network: StudentNetwork, history: int, input_dim: int, folder: Path, config: dict) -> None:
@@ -83,6 +89,22 @@ def export_student(network: StudentNetwork, history: int, input_dim: int, folder
         scripted.save(str(temporary))
     stats = {"mean": network.mean.tolist(), "std": network.std.tolist(), "history_steps": history}
     atomic_write_text(folder / "normalization.json", json.dumps(stats) + "\n")
+
+
+def run_finetune(params: Params, network: StudentNetwork, features: np.ndarray, teacher: TeacherPolicy,
+                 terrains, layout: ObservationLayout) -> list[dict]:
+    """PPO fine-tuning of the student's head with the teacher's critic (`student.finetune`); its log rows."""
+    settings = params.student.finetune
+    if settings.timesteps == 0:
+        return []
+    seed = params.student.seed
+    env = Go2VecEnv(finetune_env_params(params.env), terrains, seed=seed + 104_729)
+    view = StudentViewEnv(env, network, features, layout.group_slice("proprio"), params.student.history_steps, teacher)
+    model = make_finetune_ppo(view, network, teacher, settings, params.teacher, seed)
+    monitor = FinetuneMonitor(view)
+    finetune(model, settings, monitor)
+    copy_policy_into_head(model.policy, network)
+    return monitor.rows
 
 
 def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_dir: Path, outputs: StudentOutputs) -> dict:
@@ -122,10 +144,12 @@ def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_d
         dataset.add(visited)
         trainer.fit(dataset, settings.dagger_epochs, f"dagger_{round_index}")
         print_phase(trainer.rows[-1], visited)
+    finetune_rows = run_finetune(params, network, features, teacher, train_terrains, layout)
     config = {**settings.model_dump(mode="json"), "features": features.tolist(), "input_dim": len(features),
               "privileged_dim": bc_data.privileged.shape[-1]}
     export_student(network, settings.history_steps, len(features), outputs.model_dir, config)
     write_log(outputs.log_csv, trainer.rows)
+    write_log(outputs.finetune_csv, finetune_rows)
     eval_terrains = load_terrains(terrain_dir, "eval")
     episodes = params.teacher.eval_episodes
     results = {"teacher": evaluate_levels(teacher, env_params, eval_terrains, episodes, EVAL_SEED), "student": {}}
@@ -142,7 +166,7 @@ def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_d
             "fall_rate_gap": s["fall_rate"] - t["fall_rate"],
         }
     metrics = {"levels": results, "student_vs_teacher": comparison, "dagger_rounds": settings.dagger_rounds,
-               "imu": settings.imu, "samples": int(sum(seg.num_samples for seg in dataset.segments)),
+               "imu": settings.imu, "finetune_timesteps": finetune_rows[-1]["timesteps"] if finetune_rows else 0, "samples": int(sum(seg.num_samples for seg in dataset.segments)),
                "wall_time_s": round(time.time() - started, 1)}
     atomic_write_text(outputs.metrics, json.dumps(metrics, indent=2) + "\n")
     return metrics

@@ -1,0 +1,112 @@
+"""Student fine-tuning: the PPO policy starts as the student and the teacher's critic, and trains only the head."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from pipeline.env.observations import ObservationLayout
+from pipeline.env.vec_env import Go2VecEnv
+from pipeline.evaluation.policies import TeacherPolicy
+from pipeline.params import validate_params
+from pipeline.params.student import FinetuneParams
+from pipeline.student.collect import proprio_features
+from pipeline.student.finetune import (
+    StudentViewEnv, copy_policy_into_head, finetune, finetune_env_params, make_finetune_ppo,
+)
+from pipeline.student.network import StudentNetwork
+from pipeline.student.train import StudentDriver
+from pipeline.teacher.train import TeacherOutputs, train_teacher
+from pipeline.terrain.build import TerrainOutputs, build_terrains
+from pipeline.terrain.store import load_terrains
+from tests.conftest import TINY_PARAMS
+
+HISTORY = 6
+
+
+@pytest.fixture(scope="module")
+def tiny_teacher(tmp_path_factory):
+    root = tmp_path_factory.mktemp("finetune")
+    params = validate_params(TINY_PARAMS)
+    build_terrains(params.terrain, TerrainOutputs(root / "terrain", root / "previews", root / "t.rrd"))
+    train_teacher(params, root / "terrain", TeacherOutputs(root / "teacher", root / "ckpt", root / "t.csv"), False)
+    return root, params, TeacherPolicy(root / "teacher")
+
+
+def _student(params, seed: int = 0) -> tuple[StudentNetwork, np.ndarray]:
+    layout = ObservationLayout(params.env.observation)
+    features = proprio_features(layout, imu=True)
+    torch.manual_seed(seed)
+    mean, std = torch.randn(len(features)) * 0.1, torch.rand(len(features)) + 0.5
+    privileged = layout.group_slice("privileged")
+    network = StudentNetwork(len(features), HISTORY, "tcn", 8, (16, 8), privileged.stop - privileged.start, mean, std)
+    return network, features
+
+
+def _view(root: Path, params, teacher, network, features) -> StudentViewEnv:
+    layout = ObservationLayout(params.env.observation)
+    env = Go2VecEnv(finetune_env_params(params.env), load_terrains(root / "terrain", "train"), seed=3)
+    env.seed(3)
+    return StudentViewEnv(env, network, features, layout.group_slice("proprio"), HISTORY, teacher)
+
+
+def test_finetune_policy_acts_as_the_student_and_values_as_the_teacher(tiny_teacher):
+    root, params, teacher = tiny_teacher
+    network, features = _student(params)
+    view = _view(root, params, teacher, network, features)
+    model = make_finetune_ppo(view, network, teacher, FinetuneParams(timesteps=64), params.teacher, seed=0)
+    # The same robots, driven by the plain student from raw observations, must see the same histories.
+    plain = Go2VecEnv(finetune_env_params(params.env), load_terrains(root / "terrain", "train"), seed=3)
+    plain.seed(3)
+    layout = ObservationLayout(params.env.observation)
+    student = StudentDriver(network, features, HISTORY, layout.group_slice("proprio")).policy()
+    view.seed(3)  # PPO seeded the environment with its own seed
+    view_obs, raw_obs = view.reset(), plain.reset()
+    saw_reset = False
+    for _ in range(30):  # tiny episodes are 20 steps: crosses a reset
+        with torch.no_grad():
+            mean = model.policy.get_distribution(torch.as_tensor(view_obs)).distribution.mean.numpy()
+            value = model.policy.predict_values(torch.as_tensor(view_obs)).numpy()[:, 0]
+        action = student(raw_obs)
+        np.testing.assert_allclose(mean, action, atol=1e-5)
+        np.testing.assert_allclose(value, teacher.value(raw_obs), atol=1e-4)
+        view_obs, reward, done, infos = view.step(action)
+        raw_obs, raw_reward, raw_done, _ = plain.step(action)
+        student.reset(np.flatnonzero(raw_done))
+        np.testing.assert_array_equal(done, raw_done)
+        np.testing.assert_allclose(reward, teacher.scale_reward(raw_reward), rtol=1e-6)
+        for i in np.flatnonzero(done):
+            saw_reset = True
+            assert infos[i]["terminal_observation"].shape == view.observation_space.shape
+    assert saw_reset and np.all(np.isfinite(view_obs))
+
+
+def test_warmup_trains_the_critic_alone_and_finetuning_only_the_head(tiny_teacher):
+    root, params, teacher = tiny_teacher
+    network, features = _student(params)
+    encoder_before = {k: v.clone() for k, v in network.encoder.state_dict().items()}
+    head_before = {k: v.clone() for k, v in network.head.state_dict().items()}
+    view = _view(root, params, teacher, network, features)
+    settings = FinetuneParams(timesteps=64, critic_warmup_timesteps=64, learning_rate=1e-2)
+    model = make_finetune_ppo(view, network, teacher, settings, params.teacher, seed=0)
+    critic_before = [p.clone() for p in model.policy.mlp_extractor.value_net.parameters()]
+    finetune(model, settings)
+    copy_policy_into_head(model.policy, network)
+    for key, value in network.head.state_dict().items():  # warm-up only: the actor is untouched
+        torch.testing.assert_close(value, head_before[key], rtol=0, atol=0)
+    assert any(not torch.equal(a, b) for a, b in zip(critic_before, model.policy.mlp_extractor.value_net.parameters()))
+
+    settings = FinetuneParams(timesteps=128, critic_warmup_timesteps=0, learning_rate=1e-2)
+    finetune(model, settings)
+    copy_policy_into_head(model.policy, network)
+    assert any(not torch.equal(value, head_before[key]) for key, value in network.head.state_dict().items())
+    for key, value in network.encoder.state_dict().items():  # the history encoder stays frozen
+        torch.testing.assert_close(value, encoder_before[key], rtol=0, atol=0)
+
+
+def test_bad_finetune_settings_name_the_key():
+    from pipeline.params import ParamsError
+
+    with pytest.raises(ParamsError, match=r"student\.finetune\.timesteps"):
+        validate_params({"student": {"finetune": {"timesteps": -5}}}, "params.yaml")
