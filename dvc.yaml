@@ -110,7 +110,6 @@ stages:
       - student
       - teacher.eval_episodes
       - teacher.ppo
-      - teacher.policy
     outs:
       - data/student
     metrics:

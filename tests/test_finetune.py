@@ -55,7 +55,7 @@ def test_finetune_policy_acts_as_the_student_and_values_as_the_teacher(tiny_teac
     root, params, teacher = tiny_teacher
     network, features = _student(params)
     view = _view(root, params, teacher, network, features)
-    model = make_finetune_ppo(view, network, teacher, FinetuneParams(timesteps=64), params.teacher, seed=0)
+    model = make_finetune_ppo(view, network, teacher, FinetuneParams(timesteps=64), params.teacher.ppo, seed=0)
     # The same robots, driven by the plain student from raw observations, must see the same histories.
     plain = Go2VecEnv(finetune_env_params(params.env), load_terrains(root / "terrain", "train"), seed=3)
     plain.seed(3)
@@ -89,7 +89,7 @@ def test_warmup_trains_the_critic_alone_and_finetuning_only_the_head(tiny_teache
     head_before = {k: v.clone() for k, v in network.head.state_dict().items()}
     view = _view(root, params, teacher, network, features)
     settings = FinetuneParams(timesteps=64, critic_warmup_timesteps=64, learning_rate=1e-2)
-    model = make_finetune_ppo(view, network, teacher, settings, params.teacher, seed=0)
+    model = make_finetune_ppo(view, network, teacher, settings, params.teacher.ppo, seed=0)
     critic_before = [p.clone() for p in model.policy.mlp_extractor.value_net.parameters()]
     finetune(model, settings)
     copy_policy_into_head(model.policy, network)

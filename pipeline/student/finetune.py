@@ -21,7 +21,7 @@ from pipeline.evaluation.policies import TeacherPolicy
 from pipeline.params import LEVEL_NAMES
 from pipeline.params.env import EnvParams
 from pipeline.params.student import FinetuneParams
-from pipeline.params.teacher import TeacherParams
+from pipeline.params.teacher import PPOParams
 from pipeline.student.history import HistoryBuffer
 from pipeline.student.network import StudentNetwork
 
@@ -36,20 +36,17 @@ class StudentViewEnv(VecEnvWrapper):
     def __init__(self, venv: VecEnv, network: StudentNetwork, features: np.ndarray, proprio_slice: slice,
                  history: int, teacher: TeacherPolicy) -> None:
         self.network, self.features, self.proprio_slice, self.teacher = network.eval(), features, proprio_slice, teacher
-        self.actor_dim = network.LATENT + len(features)
+        self.actor_dim = next(m for m in network.head if isinstance(m, nn.Linear)).in_features
         self.buffer = HistoryBuffer(venv.num_envs, history, len(features))
         size = self.actor_dim + venv.observation_space.shape[0]
         space = gymnasium.spaces.Box(-np.inf, np.inf, (size,), np.float32)
         super().__init__(venv, observation_space=space)
 
-    def _actor_inputs(self, windows: np.ndarray) -> np.ndarray:
-        with torch.no_grad():
-            latent, current = self.network._latent(torch.as_tensor(windows))
-        return torch.cat([latent, current], dim=1).numpy()
-
     def _view(self, windows: np.ndarray, obs: np.ndarray) -> np.ndarray:
+        with torch.no_grad():
+            actor = self.network.head_input(torch.as_tensor(windows)).numpy()
         critic = self.teacher.normalize(np.asarray(obs, np.float32))
-        return np.concatenate([self._actor_inputs(windows), critic], axis=1).astype(np.float32)
+        return np.concatenate([actor, critic], axis=1).astype(np.float32)
 
     def _student_proprio(self, obs: np.ndarray) -> np.ndarray:
         return obs[:, self.proprio_slice][:, self.features]
@@ -88,7 +85,8 @@ class SplitExtractor(nn.Module):
         self.actor_dim = actor_dim
         self.policy_net = _mlp_trunk([actor_dim, *actor_hidden], nn.ELU)
         self.value_net = _mlp_trunk([critic_dim, *critic_hidden], critic_activation)
-        self.latent_dim_pi, self.latent_dim_vf = actor_hidden[-1], critic_hidden[-1]
+        self.latent_dim_pi = actor_hidden[-1] if actor_hidden else actor_dim
+        self.latent_dim_vf = critic_hidden[-1] if critic_hidden else critic_dim
 
     def forward(self, features: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         return self.forward_actor(features), self.forward_critic(features)
@@ -144,15 +142,16 @@ def _set_actor_trainable(policy: ActorCriticPolicy, trainable: bool) -> None:
 
 
 def make_finetune_ppo(env: StudentViewEnv, network: StudentNetwork, teacher: TeacherPolicy,
-                      settings: FinetuneParams, teacher_params: TeacherParams, seed: int) -> PPO:
-    """SB3 PPO whose actor is the student's head and whose critic is the teacher's, both copied in."""
-    ppo = teacher_params.ppo
+                      settings: FinetuneParams, ppo: PPOParams, seed: int) -> PPO:
+    """SB3 PPO whose actor is the student's head and whose critic is the teacher's, both copied in; `ppo`
+    gives the teacher's discount, GAE, clipping, rollout and minibatch settings."""
     rollout = env.num_envs * ppo.n_steps
-    activation = type(teacher.model.policy.mlp_extractor.value_net[1])
+    teacher_critic = teacher.model.policy.mlp_extractor.value_net  # its layout is the saved teacher's
     split = {
         "actor_dim": env.actor_dim, "actor_hidden": [layer.out_features for layer in head_layers(network)[0]],
         "critic_dim": env.observation_space.shape[0] - env.actor_dim,
-        "critic_hidden": list(teacher_params.policy.critic_hidden), "critic_activation": activation,
+        "critic_hidden": [layer.out_features for layer in teacher_critic if isinstance(layer, nn.Linear)],
+        "critic_activation": type(teacher_critic[1]),
     }
     model = PPO(
         StudentActorCriticPolicy, env, learning_rate=settings.learning_rate, n_steps=ppo.n_steps,

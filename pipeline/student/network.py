@@ -70,9 +70,13 @@ class StudentNetwork(nn.Module):
         normalized = (history - self.mean) / self.std
         return self.encoder(normalized), normalized[:, -1]
 
-    def forward(self, history: torch.Tensor) -> torch.Tensor:
+    def head_input(self, history: torch.Tensor) -> torch.Tensor:
+        """What the MLP head reads: the encoder's latent and the normalized current observation."""
         latent, current = self._latent(history)
-        return self.head(torch.cat([latent, current], dim=1))
+        return torch.cat([latent, current], dim=1)
+
+    def forward(self, history: torch.Tensor) -> torch.Tensor:
+        return self.head(self.head_input(history))
 
     def auxiliary(self, history: torch.Tensor) -> torch.Tensor:
         return self.aux_head(self._latent(history)[0])

@@ -100,7 +100,7 @@ def run_finetune(params: Params, network: StudentNetwork, features: np.ndarray, 
     seed = params.student.seed
     env = Go2VecEnv(finetune_env_params(params.env), terrains, seed=seed + 104_729)
     view = StudentViewEnv(env, network, features, layout.group_slice("proprio"), params.student.history_steps, teacher)
-    model = make_finetune_ppo(view, network, teacher, settings, params.teacher, seed)
+    model = make_finetune_ppo(view, network, teacher, settings, params.teacher.ppo, seed)
     monitor = FinetuneMonitor(view)
     finetune(model, settings, monitor)
     copy_policy_into_head(model.policy, network)
