@@ -202,6 +202,7 @@ stages:
       - reports/teacher/training.csv
       - reports/teacher/metrics.json
       - reports/student/training.csv
+      - reports/student/finetune.csv
       - reports/student/metrics.json
       - reports/metrics.json
       - reports/evaluation

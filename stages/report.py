@@ -27,6 +27,7 @@ def report(
         rollouts_manifest=rollouts / "manifest.json",
         student_log=reports / "student" / "training.csv",
         student_metrics=reports / "student" / "metrics.json",
+        student_finetune_log=reports / "student" / "finetune.csv",
         evaluation_metrics=reports / "metrics.json",
         evaluation_run=reports / "evaluation" / "run.json",
         ablation=ablation,

@@ -60,6 +60,8 @@ def stage_outputs(tmp_path: Path) -> tuple[ReportInputs, ReportOutputs]:
         {"training_wall_time_s": 60.0, "timesteps": 768, "levels": {lvl: level_result(20, 0) for lvl in LEVEL_NAMES}}))
     pd.DataFrame({"phase": ["bc", "bc", "dagger_1"], "epoch": [1, 2, 3], "train_action_mse": [0.3, 0.2, 0.1],
                   "validation_action_mse": [0.3, 0.25, 0.2]}).to_csv(reports / "student" / "training.csv", index=False)
+    pd.DataFrame({"iteration": [1, 2], "timesteps": [32, 64], "episodes": [0, 3], "fall_rate": [np.nan, 0.5],
+                  "distance": [np.nan, 4.0]}).to_csv(reports / "student" / "finetune.csv", index=False)
     (reports / "student" / "metrics.json").write_text(json.dumps(
         {"dagger_rounds": 1, "imu": True, "samples": 100, "finetune_timesteps": 64, "wall_time_s": 30.0}))
     (reports / "metrics.json").write_text(json.dumps(evaluation()))
@@ -76,7 +78,7 @@ def stage_outputs(tmp_path: Path) -> tuple[ReportInputs, ReportOutputs]:
     inputs = ReportInputs(reports / "terrain", reports / "teacher" / "training.csv",
                           reports / "teacher" / "metrics.json", rollouts / "manifest.json",
                           reports / "student" / "training.csv", reports / "student" / "metrics.json",
-                          reports / "metrics.json", reports / "evaluation" / "run.json", ablation)
+                          reports / "student" / "finetune.csv", reports / "metrics.json", reports / "evaluation" / "run.json", ablation)
     return inputs, ReportOutputs(reports / "README.md", reports / "figures", reports / "ablation")
 
 
@@ -98,6 +100,18 @@ def test_report_renders_tables_figures_and_verdicts(stage_outputs):
     summary = pd.read_csv(outputs.ablation_tables / "summary.csv")
     assert len(summary) == 4 and set(summary.seeds) == {2}
     assert len(list((outputs.ablation_tables / "curves").glob("*.csv"))) == 4
+
+
+def test_report_without_finetuning_draws_only_the_imitation_panel(stage_outputs):
+    import matplotlib.image
+
+    inputs, outputs = stage_outputs
+    build_report(validate_params({}), inputs, outputs)
+    with_finetune = matplotlib.image.imread(outputs.figures / "student_training.png").shape
+    inputs.student_finetune_log.write_text("")  # what the student stage writes at finetune.timesteps 0
+    build_report(validate_params({}), inputs, outputs)
+    without = matplotlib.image.imread(outputs.figures / "student_training.png").shape
+    assert without[1] < with_finetune[1] and without[0] == with_finetune[0]
 
 
 def test_report_names_a_missing_input(stage_outputs):

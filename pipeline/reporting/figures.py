@@ -45,9 +45,12 @@ def teacher_training(log: pd.DataFrame, path: Path) -> Path:
     return _save(figure, path)
 
 
-def student_training(log: pd.DataFrame, path: Path) -> Path:
-    """Action MSE to the teacher per epoch, with the DAgger rounds marked."""
-    figure, axis = plt.subplots(figsize=(8, 4))
+def student_training(log: pd.DataFrame, finetune: pd.DataFrame, path: Path) -> Path:
+    """Action MSE to the teacher per epoch, with the DAgger rounds marked; then, if it ran, the PPO
+    fine-tuning's falls per episode and distance (averaged over 20 iterations, weighted by episodes)."""
+    panels = 1 if finetune.empty else 2
+    figure, axes = plt.subplots(1, panels, figsize=(8 * panels, 4), squeeze=False)
+    axis = axes[0, 0]
     epochs = np.arange(1, len(log) + 1)
     for column in ("train_action_mse", "validation_action_mse"):
         if column in log:
@@ -61,6 +64,17 @@ def student_training(log: pd.DataFrame, path: Path) -> Path:
     axis.set_ylabel("action MSE")
     axis.legend()
     axis.grid(alpha=0.3)
+    if not finetune.empty:
+        falls_axis = axes[0, 1]
+        weights = finetune["episodes"].rolling(20, min_periods=1).sum().replace(0, np.nan)
+        steps = finetune["timesteps"] / 1e6
+        for column, color, target in (("fall_rate", "tab:red", falls_axis), ("distance", "tab:green", falls_axis.twinx())):
+            weighted = (finetune[column].fillna(0) * finetune["episodes"]).rolling(20, min_periods=1).sum() / weights
+            target.plot(steps, weighted, color=color)
+            target.set_ylabel(f"{column.replace('_', ' ')} per episode" + (" (m)" if column == "distance" else ""), color=color)
+        falls_axis.set_xlabel("fine-tuning environment steps (millions)")
+        falls_axis.set_title("PPO fine-tuning (training episodes, curriculum levels mixed)")
+        falls_axis.grid(alpha=0.3)
     return _save(figure, path)
 
 

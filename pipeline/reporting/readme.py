@@ -33,6 +33,8 @@ class ReportInputs:
     rollouts_manifest: Path
     student_log: Path
     student_metrics: Path
+    student_finetune_log: Path
+    """Per-iteration log of the PPO fine-tuning; an empty file when it was off."""
     evaluation_metrics: Path
     evaluation_run: Path
     ablation: Path
@@ -55,9 +57,12 @@ def _json(path: Path, required: tuple[str, ...]) -> dict:
     return read_json(path, required, ReportInputError, "run the stage that writes it: `dvc repro`")
 
 
-def _csv(path: Path, required: tuple[str, ...]) -> pd.DataFrame:
+def _csv(path: Path, required: tuple[str, ...], empty_ok: bool = False) -> pd.DataFrame:
+    """The table in `path`; with `empty_ok`, an empty file (a stage that logged nothing) is an empty table."""
     if not Path(path).is_file():
         raise ReportInputError(f"{path}: missing (run the stage that writes it: `dvc repro`)")
+    if empty_ok and Path(path).stat().st_size == 0:
+        return pd.DataFrame()
     try:
         table = pd.read_csv(path)
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as error:
@@ -76,6 +81,7 @@ def build_report(params: Params, inputs: ReportInputs, outputs: ReportOutputs) -
     """Write the figures, the ablation tables and the README; return the README's path."""
     teacher_log = _csv(inputs.teacher_log, ("timesteps", "mean_return", "forward_velocity", "fall_rate"))
     student_log = _csv(inputs.student_log, ("train_action_mse",))
+    finetune_log = _csv(inputs.student_finetune_log, ("timesteps", "fall_rate", "distance", "episodes"), empty_ok=True)
     teacher_metrics = _json(inputs.teacher_metrics, ("timesteps", "training_wall_time_s", "levels"))
     student_metrics = _json(inputs.student_metrics, ("dagger_rounds", "imu", "samples", "finetune_timesteps"))
     rollouts = _json(inputs.rollouts_manifest, ("samples",))
@@ -98,7 +104,7 @@ def build_report(params: Params, inputs: ReportInputs, outputs: ReportOutputs) -
     base = outputs.readme.parent
     figure_paths = {
         "teacher": figures.teacher_training(teacher_log, outputs.figures / "teacher_training.png"),
-        "student": figures.student_training(student_log, outputs.figures / "student_training.png"),
+        "student": figures.student_training(student_log, finetune_log, outputs.figures / "student_training.png"),
         "comparison": figures.teacher_vs_student(evaluation, outputs.figures / "teacher_vs_student.png"),
         "ablation_curves": figures.ablation_curves(curves, outputs.figures / "ablation_curves.png"),
         "ablation_bars": figures.ablation_bars(summary, outputs.figures / "ablation_bars.png"),

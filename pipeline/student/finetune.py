@@ -185,7 +185,7 @@ def finetune_env_params(env_params: EnvParams) -> EnvParams:
 class FinetuneMonitor(BaseCallback):
     """One log row (and, every `print_every`-th, a progress line) per PPO iteration of the fine-tuning."""
 
-    def __init__(self, env: VecEnv, print_every: int = 10) -> None:
+    def __init__(self, env: VecEnv, print_every: int = 50) -> None:
         super().__init__()
         self.env, self.print_every = env, print_every
         self.rows: list[dict] = []
