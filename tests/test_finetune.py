@@ -110,3 +110,34 @@ def test_bad_finetune_settings_name_the_key():
 
     with pytest.raises(ParamsError, match=r"student\.finetune\.timesteps"):
         validate_params({"student": {"finetune": {"timesteps": -5}}}, "params.yaml")
+
+
+def test_bar_score_is_the_mean_of_distance_ratio_minus_fall_gap():
+    from pipeline.student.selection import bar_score
+
+    teacher = {"a": {"distance": 20.0, "fall_rate": 0.25}, "b": {"distance": 10.0, "fall_rate": 0.0}}
+    student = {"a": {"distance": 18.0, "fall_rate": 0.5}, "b": {"distance": 10.0, "fall_rate": 0.0}}
+    assert bar_score(student, teacher) == pytest.approx(((0.9 - 0.25) + 1.0) / 2)
+    assert bar_score(teacher, teacher) == pytest.approx(1.0)
+
+
+def test_selector_keeps_the_best_head_and_puts_it_back(tiny_teacher):
+    from pipeline.student.selection import CandidateSelector
+
+    _, params, _ = tiny_teacher
+    network, _ = _student(params)
+    reference = {"flat": {"distance": 10.0, "fall_rate": 0.0}}
+    distances = iter([5.0, 9.0, 7.0])  # the second candidate is the best
+    selector = CandidateSelector(network, lambda _: {"flat": {"distance": next(distances), "fall_rate": 0.0}},
+                                 reference, every=0)
+    heads = []
+    for step in range(3):
+        with torch.no_grad():
+            for parameter in network.head.parameters():
+                parameter.add_(1.0)
+        heads.append({k: v.clone() for k, v in network.head.state_dict().items()})
+        selector.consider(100 * step)
+    assert selector.restore_best() == 100
+    for key, value in network.head.state_dict().items():
+        torch.testing.assert_close(value, heads[1][key], rtol=0, atol=0)
+    assert [row["flat_distance_ratio"] for row in selector.rows] == [0.5, 0.9, 0.7]

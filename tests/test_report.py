@@ -63,7 +63,9 @@ def stage_outputs(tmp_path: Path) -> tuple[ReportInputs, ReportOutputs]:
     pd.DataFrame({"iteration": [1, 2], "timesteps": [32, 64], "episodes": [0, 3], "fall_rate": [np.nan, 0.5],
                   "distance": [np.nan, 4.0]}).to_csv(reports / "student" / "finetune.csv", index=False)
     (reports / "student" / "metrics.json").write_text(json.dumps(
-        {"dagger_rounds": 1, "imu": True, "samples": 100, "finetune_timesteps": 64, "wall_time_s": 30.0}))
+        {"dagger_rounds": 1, "imu": True, "samples": 100, "finetune_timesteps": 64,
+         "finetune_kept_timesteps": 32, "finetune_candidates": [{"timesteps": 0, "score": 0.5}, {"timesteps": 32, "score": 0.7},
+                                                                 {"timesteps": 64, "score": 0.6}], "wall_time_s": 30.0}))
     (reports / "metrics.json").write_text(json.dumps(evaluation()))
     (reports / "evaluation" / "run.json").write_text(json.dumps(
         {"wall_time_s": 5.0, "episodes": 4, "seed": 1, "recording_bytes": {"teacher_flat.rrd": 1_500_000}}))
@@ -90,6 +92,7 @@ def test_report_renders_tables_figures_and_verdicts(stage_outputs):
         assert heading in readme, heading
     assert "adaptive learning rate reaches a higher peak reward than a fixed one: **holds**" in readme
     assert "more robust gaits than c2 = 0: **holds**" in readme
+    assert "kept the candidate after 32 steps, the best of 3" in readme
     assert "fall rate at most 5 points higher): **holds**" in readme
     assert "| 0 % (0–49) |" in readme  # no fall in 4 episodes: the 95 % Wilson interval reaches 49 %
     assert "one fall is 25 points" in readme

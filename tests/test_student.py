@@ -145,6 +145,10 @@ def test_tiny_rollouts_and_student_end_to_end(tiny_run):
     finetune_rows = (root / "finetune.csv").read_text().splitlines()
     assert len(finetune_rows) == 1 + 2 and finetune_rows[0].startswith("iteration,timesteps")  # 2 PPO iterations
     assert metrics["finetune_timesteps"] == 128
+    candidates = metrics["finetune_candidates"]  # before, after the warm-up (actor frozen), after fine-tuning
+    assert [row["timesteps"] for row in candidates] == [0, 64, 128]
+    best = max(candidates, key=lambda row: row["score"])
+    assert metrics["finetune_kept_timesteps"] == best["timesteps"]
 
 
 def test_student_refuses_rollouts_of_another_teacher(tiny_run, tmp_path: Path):

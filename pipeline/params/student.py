@@ -35,6 +35,12 @@ class FinetuneParams(StrictModel):
     """Log standard deviation of the exploration noise around the student's action."""
     ent_coef: float = Field(0.0, ge=0.0)
     """Entropy bonus coefficient."""
+    select_every: int = Field(500_000, ge=0)
+    """Score the actor every this many steps (and before and after fine-tuning) on the training terrains and
+    keep the best (0 = keep the last). Score: mean over levels of distance ratio to the teacher minus
+    fall-rate gap, on the same episodes."""
+    select_episodes: int = Field(16, ge=1)
+    """Episodes per level for each score (the teacher's reference runs the same episodes once)."""
 
 
 class StudentParams(StrictModel):

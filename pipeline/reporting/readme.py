@@ -83,7 +83,7 @@ def build_report(params: Params, inputs: ReportInputs, outputs: ReportOutputs) -
     student_log = _csv(inputs.student_log, ("train_action_mse",))
     finetune_log = _csv(inputs.student_finetune_log, ("timesteps", "fall_rate", "distance", "episodes"), empty_ok=True)
     teacher_metrics = _json(inputs.teacher_metrics, ("timesteps", "training_wall_time_s", "levels"))
-    student_metrics = _json(inputs.student_metrics, ("dagger_rounds", "imu", "samples", "finetune_timesteps"))
+    student_metrics = _json(inputs.student_metrics, ("dagger_rounds", "imu", "samples", "finetune_timesteps", "finetune_kept_timesteps", "finetune_candidates"))
     rollouts = _json(inputs.rollouts_manifest, ("samples",))
     evaluation = _json(inputs.evaluation_metrics, ("teacher", "student"))
     evaluation_run = _json(inputs.evaluation_run, ("episodes", "seed"))
@@ -241,13 +241,23 @@ def _comparison_section(evaluation: dict, figure: str) -> str:
     ])
 
 
+def _kept_candidate(student_metrics: dict) -> str:
+    candidates = student_metrics["finetune_candidates"]
+    if not candidates:
+        return ""
+    scores = ", ".join(f"{row['timesteps']:,}: {row['score']:.3f}" for row in candidates)
+    return (f"; kept the candidate after {student_metrics['finetune_kept_timesteps']:,} steps, the best of "
+            f"{len(candidates)} scored on the training terrains (mean over levels of distance ratio minus fall-rate "
+            f"gap; steps: score {scores})")
+
+
 def _student_section(student_metrics: dict, figure: str) -> str:
     return "\n".join([
         "## Student training", "", f"![student training]({figure})", "",
         f"DAgger rounds: {student_metrics['dagger_rounds']}; IMU in the input: "
         f"{'yes' if student_metrics['imu'] else 'no (strict setting)'}; {student_metrics['samples']:,} samples; "
         f"PPO fine-tuning with the teacher's critic: {student_metrics['finetune_timesteps']:,} steps "
-        "(`reports/student/finetune.csv`).", "",
+        "(`reports/student/finetune.csv`)" + _kept_candidate(student_metrics) + ".", "",
     ])
 
 

@@ -8,10 +8,11 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from stable_baselines3.common.callbacks import CallbackList
 
 from pipeline.env.observations import ObservationLayout
 from pipeline.env.vec_env import Go2VecEnv
-from pipeline.evaluation.episodes import evaluate_levels, run_episodes, summarize
+from pipeline.evaluation.episodes import evaluate_levels
 from pipeline.evaluation.policies import TeacherPolicy
 from pipeline.files import atomic_path, atomic_write_text, sha256_of
 from pipeline.hashing import config_hash
@@ -22,6 +23,7 @@ from pipeline.student.finetune import (
     FinetuneMonitor, StudentViewEnv, copy_policy_into_head, finetune, finetune_env_params, make_finetune_ppo,
 )
 from pipeline.student.network import StudentNetwork
+from pipeline.student.selection import SELECTION_SEED, CandidateSelector, evaluate_student_levels
 from pipeline.student.train import Dataset, StudentDriver, StudentTrainer, build_network
 from pipeline.teacher.checkpoints import MODEL_FILE
 from pipeline.teacher.train import write_log
@@ -91,20 +93,48 @@ def export_student(network: StudentNetwork, history: int, input_dim: int, folder
     atomic_write_text(folder / "normalization.json", json.dumps(stats) + "\n")
 
 
+@dataclass(frozen=True)
+class FinetuneResult:
+    log: list[dict]
+    """One row per PPO iteration."""
+    candidates: list[dict]
+    """One row per scored candidate (empty without selection)."""
+    trained_timesteps: int
+    kept_timesteps: int
+    """Fine-tuning steps of the student kept (the best candidate, or the last without selection)."""
+
+
 def run_finetune(params: Params, network: StudentNetwork, features: np.ndarray, teacher: TeacherPolicy,
-                 terrains, layout: ObservationLayout) -> list[dict]:
-    """PPO fine-tuning of the student's head with the teacher's critic (`student.finetune`); its log rows."""
+                 terrains, layout: ObservationLayout) -> FinetuneResult:
+    """PPO fine-tuning of the student's head with the teacher's critic (`student.finetune`); keeps the best
+    candidate in `network` when `select_every` is set."""
     settings = params.student.finetune
     if settings.timesteps == 0:
-        return []
-    seed = params.student.seed
+        return FinetuneResult([], [], 0, 0)
+    seed, history, proprio_slice = params.student.seed, params.student.history_steps, layout.group_slice("proprio")
     env = Go2VecEnv(finetune_env_params(params.env), terrains, seed=seed + 104_729)
-    view = StudentViewEnv(env, network, features, layout.group_slice("proprio"), params.student.history_steps, teacher)
+    view = StudentViewEnv(env, network, features, proprio_slice, history, teacher)
     model = make_finetune_ppo(view, network, teacher, settings, params.teacher.ppo, seed)
     monitor = FinetuneMonitor(view)
-    finetune(model, settings, monitor)
+    selector = None
+    if settings.select_every:
+        def evaluate(candidate: StudentNetwork) -> dict[str, dict]:
+            return evaluate_student_levels(candidate, features, history, proprio_slice, params.env, terrains,
+                                           settings.select_episodes, SELECTION_SEED)
+
+        reference = evaluate_levels(teacher, params.env, terrains, settings.select_episodes, SELECTION_SEED)
+        selector = CandidateSelector(network, evaluate, reference, settings.select_every)
+        selector.consider(0)
+    finetune(model, settings, CallbackList([monitor] + ([selector] if selector else [])))
     copy_policy_into_head(model.policy, network)
-    return monitor.rows
+    trained = int(model.num_timesteps)
+    if selector is None:
+        return FinetuneResult(monitor.rows, [], trained, trained)
+    if selector.rows[-1]["timesteps"] != trained:
+        selector.consider(trained)
+    kept = selector.restore_best()
+    print(f"student: kept the candidate at {kept} fine-tuning steps", flush=True)
+    return FinetuneResult(monitor.rows, selector.rows, trained, kept)
 
 
 def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_dir: Path, outputs: StudentOutputs) -> dict:
@@ -144,20 +174,20 @@ def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_d
         dataset.add(visited)
         trainer.fit(dataset, settings.dagger_epochs, f"dagger_{round_index}")
         print_phase(trainer.rows[-1], visited)
-    finetune_rows = run_finetune(params, network, features, teacher, train_terrains, layout)
+    tuned = run_finetune(params, network, features, teacher, train_terrains, layout)
     config = {**settings.model_dump(mode="json"), "features": features.tolist(), "input_dim": len(features),
               "privileged_dim": bc_data.privileged.shape[-1]}
     export_student(network, settings.history_steps, len(features), outputs.model_dir, config)
     write_log(outputs.log_csv, trainer.rows)
-    write_log(outputs.finetune_csv, finetune_rows)
+    write_log(outputs.finetune_csv, tuned.log)
     eval_terrains = load_terrains(terrain_dir, "eval")
     episodes = params.teacher.eval_episodes
-    results = {"teacher": evaluate_levels(teacher, env_params, eval_terrains, episodes, EVAL_SEED), "student": {}}
-    for index, level in enumerate(results["teacher"]):  # a fresh history per level, as at every reset
-        student_policy = StudentDriver(network, features, settings.history_steps, proprio_slice).policy()
-        results["student"][level] = summarize(
-            run_episodes(student_policy, env_params, eval_terrains, level, episodes, EVAL_SEED + index)
-        )
+    results = {
+        "teacher": evaluate_levels(teacher, env_params, eval_terrains, episodes, EVAL_SEED),
+        "student": evaluate_student_levels(
+            network, features, settings.history_steps, proprio_slice, env_params, eval_terrains, episodes, EVAL_SEED
+        ),
+    }
     comparison = {}
     for level in results["teacher"]:
         t, s = results["teacher"][level], results["student"][level]
@@ -166,7 +196,8 @@ def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_d
             "fall_rate_gap": s["fall_rate"] - t["fall_rate"],
         }
     metrics = {"levels": results, "student_vs_teacher": comparison, "dagger_rounds": settings.dagger_rounds,
-               "imu": settings.imu, "finetune_timesteps": finetune_rows[-1]["timesteps"] if finetune_rows else 0, "samples": int(sum(seg.num_samples for seg in dataset.segments)),
-               "wall_time_s": round(time.time() - started, 1)}
+               "imu": settings.imu, "samples": int(sum(seg.num_samples for seg in dataset.segments)),
+               "finetune_timesteps": tuned.trained_timesteps, "finetune_kept_timesteps": tuned.kept_timesteps,
+               "finetune_candidates": tuned.candidates, "wall_time_s": round(time.time() - started, 1)}
     atomic_write_text(outputs.metrics, json.dumps(metrics, indent=2) + "\n")
     return metrics

@@ -1,0 +1,93 @@
+"""Which fine-tuned student to keep: candidates scored against the teacher on the training terrains.
+
+PPO fine-tuning does not improve monotonically: the curriculum moves robots between levels and the policy
+can get worse for a while. So the actor is scored every `student.finetune.select_every` steps (and before
+and after fine-tuning) on the training terrains, never on the evaluation terrains, and the best is kept.
+"""
+
+from collections.abc import Callable, Mapping
+
+import numpy as np
+import torch
+from stable_baselines3.common.callbacks import BaseCallback
+
+from pipeline.evaluation.episodes import run_episodes, summarize
+from pipeline.params import LEVEL_NAMES
+from pipeline.params.env import EnvParams
+from pipeline.student.finetune import copy_policy_into_head
+from pipeline.student.network import StudentNetwork
+from pipeline.student.train import StudentDriver
+from pipeline.terrain.store import TerrainSet
+
+SELECTION_SEED = 50_000
+"""Seed of the selection episodes (level k: this + k), apart from the seeds of every evaluation."""
+
+
+def evaluate_student_levels(
+    network: StudentNetwork, features: np.ndarray, history: int, proprio_slice: slice, env_params: EnvParams,
+    terrains: TerrainSet, episodes: int, seed: int,
+) -> dict[str, dict]:
+    """`summarize(run_episodes(...))` of the student on every level, each level with a fresh history."""
+    results = {}
+    for index, level in enumerate(LEVEL_NAMES):
+        policy = StudentDriver(network, features, history, proprio_slice).policy()
+        results[level] = summarize(run_episodes(policy, env_params, terrains, level, episodes, seed + index))
+    return results
+
+
+def bar_score(student: Mapping[str, dict], teacher: Mapping[str, dict]) -> float:
+    """Mean over levels of (distance ratio to the teacher - fall-rate gap): the bar's two terms as one number."""
+    terms = []
+    for level, reference in teacher.items():
+        ratio = student[level]["distance"] / reference["distance"] if reference["distance"] > 0 else 0.0
+        terms.append(ratio - (student[level]["fall_rate"] - reference["fall_rate"]))
+    return float(np.mean(terms))
+
+
+class CandidateSelector(BaseCallback):
+    """Scores the actor every `every` steps (0: only when asked) and remembers the best head.
+
+    `evaluate(network)` gives the per-level summaries of a student whose head holds the candidate; the
+    selector writes each candidate into `network` (whose encoder fine-tuning never changes) and, with
+    `restore_best`, puts the best one back.
+    """
+
+    def __init__(self, network: StudentNetwork, evaluate: Callable[[StudentNetwork], dict[str, dict]],
+                 teacher_reference: Mapping[str, dict], every: int) -> None:
+        super().__init__()
+        self.network, self.evaluate, self.reference, self.every = network, evaluate, teacher_reference, every
+        self.rows: list[dict] = []
+        """One row per candidate: fine-tuning steps, score, distance ratio and fall-rate gap per level."""
+        self.best: tuple[float, int, dict] | None = None
+        self._next = every
+
+    def consider(self, timesteps: int) -> None:
+        """Score the head `network` holds now, as the candidate after `timesteps` fine-tuning steps."""
+        results = self.evaluate(self.network)
+        score = bar_score(results, self.reference)
+        row = {"timesteps": int(timesteps), "score": round(score, 4)}
+        for level, reference in self.reference.items():
+            row[f"{level}_distance_ratio"] = round(results[level]["distance"] / max(reference["distance"], 1e-9), 4)
+            row[f"{level}_fall_rate_gap"] = round(results[level]["fall_rate"] - reference["fall_rate"], 4)
+        self.rows.append(row)
+        print(f"student: candidate at {timesteps:>9} fine-tuning steps | score {score:.3f}", flush=True)
+        if self.best is None or score > self.best[0]:
+            state = {key: value.clone() for key, value in self.network.head.state_dict().items()}
+            self.best = (score, int(timesteps), state)
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_start(self) -> None:  # the policy has now been trained on every step collected so far
+        if self.every and self.model.num_timesteps >= self._next:
+            self._next += self.every
+            copy_policy_into_head(self.model.policy, self.network)
+            self.consider(self.model.num_timesteps)
+
+    def restore_best(self) -> int:
+        """Put the best head into `network`; return the fine-tuning steps it had."""
+        if self.best is None:
+            raise RuntimeError("no candidate was scored")
+        with torch.no_grad():
+            self.network.head.load_state_dict(self.best[2])
+        return self.best[1]
