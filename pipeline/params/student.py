@@ -76,7 +76,9 @@ class StudentParams(StrictModel):
     """Epochs on the aggregated data after each DAgger round."""
     train_threads: int = Field(2, ge=1, le=64)
     """Torch threads for the gradient steps (the simulation is idle then; 2 made the stage 1.4x faster on
-    2 cores). Results are reproducible for a given count, not across counts."""
+    2 cores). With more than one thread, reruns agree only to about 8 digits (summation order varies
+    between processes: the first behaviour-cloning loss was seen to differ in the 9th digit), and DAgger
+    and fine-tuning carry that difference on; set 1 for bit-identical reruns."""
     aux_weight: float = Field(0.0, ge=0.0)
     """Weight of the auxiliary loss regressing the privileged observation from the history (0 = off)."""
     finetune: FinetuneParams = FinetuneParams()

@@ -138,7 +138,8 @@ def run_finetune(params: Params, network: StudentNetwork, features: np.ndarray, 
 
 
 def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_dir: Path, outputs: StudentOutputs) -> dict:
-    """Behaviour cloning, DAgger, export, and the per-level comparison with the teacher."""
+    """Behaviour cloning, DAgger, PPO fine-tuning with candidate selection, export, and the per-level
+    comparison with the teacher."""
     torch.set_num_threads(1)
     started = time.time()
     settings = params.student
