@@ -147,7 +147,7 @@ def test_tiny_rollouts_and_student_end_to_end(tiny_run):
     assert metrics["finetune_timesteps"] == 128
     candidates = metrics["finetune_candidates"]  # before, after the warm-up (actor frozen), after fine-tuning
     assert [row["timesteps"] for row in candidates] == [0, 64, 128]
-    best = max(candidates, key=lambda row: row["score"])
+    best = max(candidates, key=lambda row: (row["score"], row["mean_margin"]))
     assert metrics["finetune_kept_timesteps"] == best["timesteps"]
 
 

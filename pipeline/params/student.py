@@ -37,10 +37,15 @@ class FinetuneParams(StrictModel):
     """Entropy bonus coefficient."""
     select_every: int = Field(500_000, ge=0)
     """Score the actor every this many steps (and before and after fine-tuning) on the training terrains and
-    keep the best (0 = keep the last). Score: mean over levels of distance ratio to the teacher minus
-    fall-rate gap, on the same episodes."""
-    select_episodes: int = Field(16, ge=1)
+    keep the best (0 = keep the last). A level's margin to the bar is the smaller of (distance ratio to the
+    teacher - `select_min_distance_ratio`) and (`select_max_fall_rate_gap` - fall-rate gap), on the same
+    episodes; the score is the worst level's margin, ties broken by the mean margin."""
+    select_episodes: int = Field(32, ge=1)
     """Episodes per level for each score (the teacher's reference runs the same episodes once)."""
+    select_min_distance_ratio: float = Field(0.9, gt=0.0)
+    """The bar's distance term: student distance at least this fraction of the teacher's."""
+    select_max_fall_rate_gap: float = Field(0.05, ge=-1.0, le=1.0)
+    """The bar's fall term: student fall rate at most this far above the teacher's (0.05 = 5 points)."""
 
 
 class StudentParams(StrictModel):

@@ -245,10 +245,11 @@ def _kept_candidate(student_metrics: dict) -> str:
     candidates = student_metrics["finetune_candidates"]
     if not candidates:
         return ""
-    scores = ", ".join(f"{row['timesteps']:,}: {row['score']:.3f}" for row in candidates)
+    scores = ", ".join(f"{row['timesteps']:,}: {row['score']:+.3f}" for row in candidates)
     return (f"; kept the candidate after {student_metrics['finetune_kept_timesteps']:,} steps, the best of "
-            f"{len(candidates)} scored on the training terrains (mean over levels of distance ratio minus fall-rate "
-            f"gap; steps: score {scores})")
+            f"{len(candidates)} scored on the training terrains (the worst level's margin to the bar, distance "
+            f"ratio minus its minimum or allowed fall-rate gap minus the gap, whichever is smaller; ties by the "
+            f"mean margin; steps: score {scores})")
 
 
 def _student_section(student_metrics: dict, figure: str) -> str:

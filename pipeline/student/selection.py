@@ -35,13 +35,23 @@ def evaluate_student_levels(
     return results
 
 
-def bar_score(student: Mapping[str, dict], teacher: Mapping[str, dict]) -> float:
-    """Mean over levels of (distance ratio to the teacher - fall-rate gap): the bar's two terms as one number."""
-    terms = []
+def bar_margins(student: Mapping[str, dict], teacher: Mapping[str, dict], min_distance_ratio: float,
+                max_fall_rate_gap: float) -> dict[str, float]:
+    """Per level, how far the student clears the bar (negative: misses it): the smaller of its distance
+    ratio's excess over `min_distance_ratio` and its fall-rate gap's room below `max_fall_rate_gap`."""
+    margins = {}
     for level, reference in teacher.items():
         ratio = student[level]["distance"] / reference["distance"] if reference["distance"] > 0 else 0.0
-        terms.append(ratio - (student[level]["fall_rate"] - reference["fall_rate"]))
-    return float(np.mean(terms))
+        gap = student[level]["fall_rate"] - reference["fall_rate"]
+        margins[level] = float(min(ratio - min_distance_ratio, max_fall_rate_gap - gap))
+    return margins
+
+
+def candidate_score(margins: Mapping[str, float]) -> tuple[float, float]:
+    """(worst level's margin, mean margin): compared in that order, so the candidate whose weakest level
+    is strongest wins, and among equals the one that clears the bar by more on average."""
+    values = list(margins.values())
+    return float(min(values)), float(np.mean(values))
 
 
 class CandidateSelector(BaseCallback):
@@ -53,24 +63,28 @@ class CandidateSelector(BaseCallback):
     """
 
     def __init__(self, network: StudentNetwork, evaluate: Callable[[StudentNetwork], dict[str, dict]],
-                 teacher_reference: Mapping[str, dict], every: int) -> None:
+                 teacher_reference: Mapping[str, dict], every: int, *, min_distance_ratio: float,
+                 max_fall_rate_gap: float) -> None:
         super().__init__()
         self.network, self.evaluate, self.reference, self.every = network, evaluate, teacher_reference, every
+        self.bar = (min_distance_ratio, max_fall_rate_gap)
         self.rows: list[dict] = []
-        """One row per candidate: fine-tuning steps, score, distance ratio and fall-rate gap per level."""
-        self.best: tuple[float, int, dict] | None = None
+        """One row per candidate: fine-tuning steps, score (worst margin), mean margin, and per level the
+        distance ratio and fall-rate gap."""
+        self.best: tuple[tuple[float, float], int, dict] | None = None
         self._next = every
 
     def consider(self, timesteps: int) -> None:
         """Score the head `network` holds now, as the candidate after `timesteps` fine-tuning steps."""
         results = self.evaluate(self.network)
-        score = bar_score(results, self.reference)
-        row = {"timesteps": int(timesteps), "score": round(score, 4)}
+        score = candidate_score(bar_margins(results, self.reference, *self.bar))
+        row = {"timesteps": int(timesteps), "score": round(score[0], 4), "mean_margin": round(score[1], 4)}
         for level, reference in self.reference.items():
             row[f"{level}_distance_ratio"] = round(results[level]["distance"] / max(reference["distance"], 1e-9), 4)
             row[f"{level}_fall_rate_gap"] = round(results[level]["fall_rate"] - reference["fall_rate"], 4)
         self.rows.append(row)
-        print(f"student: candidate at {timesteps:>9} fine-tuning steps | score {score:.3f}", flush=True)
+        print(f"student: candidate at {timesteps:>9} fine-tuning steps | worst margin to the bar {score[0]:+.3f}, "
+              f"mean {score[1]:+.3f}", flush=True)
         if self.best is None or score > self.best[0]:
             state = {key: value.clone() for key, value in self.network.head.state_dict().items()}
             self.best = (score, int(timesteps), state)

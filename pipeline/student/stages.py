@@ -123,7 +123,9 @@ def run_finetune(params: Params, network: StudentNetwork, features: np.ndarray, 
                                            settings.select_episodes, SELECTION_SEED)
 
         reference = evaluate_levels(teacher, params.env, terrains, settings.select_episodes, SELECTION_SEED)
-        selector = CandidateSelector(network, evaluate, reference, settings.select_every)
+        selector = CandidateSelector(network, evaluate, reference, settings.select_every,
+                                     min_distance_ratio=settings.select_min_distance_ratio,
+                                     max_fall_rate_gap=settings.select_max_fall_rate_gap)
         selector.consider(0)
     finetune(model, settings, CallbackList([monitor] + ([selector] if selector else [])))
     copy_policy_into_head(model.policy, network)
