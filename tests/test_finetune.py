@@ -113,25 +113,28 @@ def test_bad_finetune_settings_name_the_key():
 
 
 def test_bar_margins_take_the_smaller_term_and_the_score_the_worst_level():
-    from pipeline.student.selection import bar_margins, candidate_score
+    from pipeline.student.selection import bar_margins, candidate_score, compare_with_teacher
 
     teacher = {"a": {"distance": 20.0, "fall_rate": 0.25}, "b": {"distance": 10.0, "fall_rate": 0.0}}
     student = {"a": {"distance": 19.0, "fall_rate": 0.5}, "b": {"distance": 9.5, "fall_rate": 0.0}}
-    margins = bar_margins(student, teacher, min_distance_ratio=0.9, max_fall_rate_gap=0.05)
+    margins = bar_margins(compare_with_teacher(student, teacher), min_distance_ratio=0.9, max_fall_rate_gap=0.05)
     assert margins == pytest.approx({"a": 0.05 - 0.25, "b": 0.95 - 0.9})  # a: falls decide, b: distance
     assert candidate_score(margins) == pytest.approx((-0.2, (-0.2 + 0.05) / 2))
-    assert candidate_score(bar_margins(teacher, teacher, 0.9, 0.05)) == pytest.approx((0.05, 0.05))
-    assert bar_margins({"a": {"distance": 5.0, "fall_rate": 0.0}}, {"a": {"distance": 0.0, "fall_rate": 0.0}},
-                       0.9, 0.05) == {"a": -0.9}  # a teacher that never moved: no ratio to claim
+    assert candidate_score(bar_margins(compare_with_teacher(teacher, teacher), 0.9, 0.05)) == pytest.approx((0.05, 0.05))
+    assert bar_margins(compare_with_teacher({"a": {"distance": 5.0, "fall_rate": 0.0}},
+                                            {"a": {"distance": 0.0, "fall_rate": 0.0}}), 0.9, 0.05) == {"a": -0.9}  # a teacher that never moved: no ratio to claim
 
 
 def test_selection_prefers_the_candidate_whose_weakest_level_is_strongest():
-    from pipeline.student.selection import bar_margins, candidate_score
+    from pipeline.student.selection import bar_margins, candidate_score, compare_with_teacher
 
     teacher = {level: {"distance": 20.0, "fall_rate": 0.25} for level in ("a", "b")}
     lopsided = {"a": {"distance": 26.0, "fall_rate": 0.0}, "b": {"distance": 20.0, "fall_rate": 0.375}}
     even = {"a": {"distance": 20.0, "fall_rate": 0.25}, "b": {"distance": 20.0, "fall_rate": 0.25}}
-    assert candidate_score(bar_margins(even, teacher, 0.9, 0.05)) > candidate_score(bar_margins(lopsided, teacher, 0.9, 0.05))
+    def score(student):
+        return candidate_score(bar_margins(compare_with_teacher(student, teacher), 0.9, 0.05))
+
+    assert score(even) > score(lopsided)
 
 
 def test_selector_keeps_the_best_head_and_puts_it_back(tiny_teacher):

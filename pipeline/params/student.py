@@ -21,6 +21,12 @@ class RolloutsParams(StrictModel):
     """Record the teacher's mean action (True) or a sample with its exploration noise (False)."""
 
 
+STUDENT_BAR_DISTANCE_RATIO = 0.9
+"""The bar the student is held to: on every level, distance at least this fraction of the teacher's ..."""
+STUDENT_BAR_FALL_RATE_GAP = 0.05
+"""... and fall rate at most this far above the teacher's (5 points). The report's verdict uses both."""
+
+
 class FinetuneParams(StrictModel):
     """PPO fine-tuning of the student's action head after DAgger, with the teacher's critic (off at 0 steps).
     The other PPO settings (gamma, lambda, clip, n_steps, minibatches, epochs) are the teacher's."""
@@ -42,9 +48,9 @@ class FinetuneParams(StrictModel):
     episodes; the score is the worst level's margin, ties broken by the mean margin."""
     select_episodes: int = Field(32, ge=1)
     """Episodes per level for each score (the teacher's reference runs the same episodes once)."""
-    select_min_distance_ratio: float = Field(0.9, gt=0.0)
+    select_min_distance_ratio: float = Field(STUDENT_BAR_DISTANCE_RATIO, gt=0.0)
     """The bar's distance term: student distance at least this fraction of the teacher's."""
-    select_max_fall_rate_gap: float = Field(0.05, ge=-1.0, le=1.0)
+    select_max_fall_rate_gap: float = Field(STUDENT_BAR_FALL_RATE_GAP, ge=-1.0, le=1.0)
     """The bar's fall term: student fall rate at most this far above the teacher's (0.05 = 5 points)."""
 
 

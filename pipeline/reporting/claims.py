@@ -11,10 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from pipeline.params import LEVEL_NAMES
+from pipeline.params.student import STUDENT_BAR_DISTANCE_RATIO, STUDENT_BAR_FALL_RATE_GAP
 from pipeline.reporting.stats import one_fall_in_points
-
-DISTANCE_RATIO_BAR = 0.9
-FALL_GAP_BAR = 0.05
 
 
 @dataclass(frozen=True)
@@ -81,14 +79,15 @@ def entropy_gives_robust_gaits(runs) -> Verdict:
 
 def student_near_teacher(metrics: dict) -> Verdict:
     """Seed claim: the proprioceptive student performs nearly as well as the teacher (the issue's bar)."""
-    claim = (f"The student performs nearly as well as the teacher (per level: distance ≥ {DISTANCE_RATIO_BAR:.0%} "
-             f"of the teacher's, fall rate at most {FALL_GAP_BAR * 100:.0f} points higher)")
+    claim = (f"The student performs nearly as well as the teacher (per level: distance ≥ "
+             f"{STUDENT_BAR_DISTANCE_RATIO:.0%} of the teacher's, fall rate at most "
+             f"{STUDENT_BAR_FALL_RATE_GAP * 100:.0f} points higher)")
     passed, parts = [], []
     for level in LEVEL_NAMES:
         teacher, student = metrics["teacher"][level], metrics["student"][level]
         ratio = student["distance"] / teacher["distance"] if teacher["distance"] > 0 else None
         gap = student["fall_rate"] - teacher["fall_rate"]
-        ok = ratio is not None and ratio >= DISTANCE_RATIO_BAR and gap <= FALL_GAP_BAR + 1e-9
+        ok = ratio is not None and ratio >= STUDENT_BAR_DISTANCE_RATIO and gap <= STUDENT_BAR_FALL_RATE_GAP + 1e-9
         passed.append(ok)
         ratio_text = "n/a" if ratio is None else f"{ratio:.2f}"
         parts.append(f"{level} {ratio_text} / {gap * 100:+.0f} pts{'' if ok else ' (misses)'}")

@@ -35,16 +35,27 @@ def evaluate_student_levels(
     return results
 
 
-def bar_margins(student: Mapping[str, dict], teacher: Mapping[str, dict], min_distance_ratio: float,
-                max_fall_rate_gap: float) -> dict[str, float]:
-    """Per level, how far the student clears the bar (negative: misses it): the smaller of its distance
-    ratio's excess over `min_distance_ratio` and its fall-rate gap's room below `max_fall_rate_gap`."""
-    margins = {}
+def compare_with_teacher(student: Mapping[str, dict], teacher: Mapping[str, dict]) -> dict[str, dict]:
+    """Per level of `teacher`: the student's distance ratio to the teacher (None where the teacher did not
+    move) and its fall-rate gap (student minus teacher)."""
+    comparison = {}
     for level, reference in teacher.items():
-        ratio = student[level]["distance"] / reference["distance"] if reference["distance"] > 0 else 0.0
-        gap = student[level]["fall_rate"] - reference["fall_rate"]
-        margins[level] = float(min(ratio - min_distance_ratio, max_fall_rate_gap - gap))
-    return margins
+        distance = reference["distance"]
+        comparison[level] = {
+            "distance_ratio": student[level]["distance"] / distance if distance > 0 else None,
+            "fall_rate_gap": student[level]["fall_rate"] - reference["fall_rate"],
+        }
+    return comparison
+
+
+def bar_margins(comparison: Mapping[str, dict], min_distance_ratio: float, max_fall_rate_gap: float) -> dict[str, float]:
+    """Per level of a `compare_with_teacher` result, how far the student clears the bar (negative: misses
+    it): the smaller of its distance ratio's excess over `min_distance_ratio` (a ratio of None counts as 0)
+    and its fall-rate gap's room below `max_fall_rate_gap`."""
+    return {
+        level: float(min((row["distance_ratio"] or 0.0) - min_distance_ratio, max_fall_rate_gap - row["fall_rate_gap"]))
+        for level, row in comparison.items()
+    }
 
 
 def candidate_score(margins: Mapping[str, float]) -> tuple[float, float]:
@@ -76,12 +87,12 @@ class CandidateSelector(BaseCallback):
 
     def consider(self, timesteps: int) -> None:
         """Score the head `network` holds now, as the candidate after `timesteps` fine-tuning steps."""
-        results = self.evaluate(self.network)
-        score = candidate_score(bar_margins(results, self.reference, *self.bar))
+        comparison = compare_with_teacher(self.evaluate(self.network), self.reference)
+        score = candidate_score(bar_margins(comparison, *self.bar))
         row = {"timesteps": int(timesteps), "score": round(score[0], 4), "mean_margin": round(score[1], 4)}
-        for level, reference in self.reference.items():
-            row[f"{level}_distance_ratio"] = round(results[level]["distance"] / max(reference["distance"], 1e-9), 4)
-            row[f"{level}_fall_rate_gap"] = round(results[level]["fall_rate"] - reference["fall_rate"], 4)
+        for level, terms in comparison.items():
+            for name, value in terms.items():
+                row[f"{level}_{name}"] = None if value is None else round(value, 4)
         self.rows.append(row)
         print(f"student: candidate at {timesteps:>9} fine-tuning steps | worst margin to the bar {score[0]:+.3f}, "
               f"mean {score[1]:+.3f}", flush=True)

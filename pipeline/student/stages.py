@@ -23,7 +23,7 @@ from pipeline.student.finetune import (
     FinetuneMonitor, StudentViewEnv, copy_policy_into_head, finetune, finetune_env_params, make_finetune_ppo,
 )
 from pipeline.student.network import StudentNetwork
-from pipeline.student.selection import SELECTION_SEED, CandidateSelector, evaluate_student_levels
+from pipeline.student.selection import SELECTION_SEED, CandidateSelector, compare_with_teacher, evaluate_student_levels
 from pipeline.student.train import Dataset, StudentDriver, StudentTrainer, build_network
 from pipeline.teacher.checkpoints import MODEL_FILE
 from pipeline.teacher.train import write_log
@@ -191,14 +191,7 @@ def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_d
             network, features, settings.history_steps, proprio_slice, env_params, eval_terrains, episodes, EVAL_SEED
         ),
     }
-    comparison = {}
-    for level in results["teacher"]:
-        t, s = results["teacher"][level], results["student"][level]
-        comparison[level] = {
-            "distance_ratio": s["distance"] / t["distance"] if t["distance"] > 0 else None,
-            "fall_rate_gap": s["fall_rate"] - t["fall_rate"],
-        }
-    metrics = {"levels": results, "student_vs_teacher": comparison, "dagger_rounds": settings.dagger_rounds,
+    metrics = {"levels": results, "student_vs_teacher": compare_with_teacher(results["student"], results["teacher"]), "dagger_rounds": settings.dagger_rounds,
                "imu": settings.imu, "samples": int(sum(seg.num_samples for seg in dataset.segments)),
                "finetune_timesteps": tuned.trained_timesteps, "finetune_kept_timesteps": tuned.kept_timesteps,
                "finetune_candidates": tuned.candidates, "wall_time_s": round(time.time() - started, 1)}
