@@ -17,7 +17,7 @@ from mujoco.batch import Batch, SimulationError
 from pipeline import robot
 from pipeline.env.curriculum import Curriculum
 from pipeline.env.noise import BlockNoise, robot_generators
-from pipeline.env.observations import ObservationLayout, privileged, proprio, proprio_noise_scales
+from pipeline.env.observations import ObservationLayout, Sources, proprio_noise_scales
 from pipeline.env.randomization import ModelWriter, PhysicalParameters, draw_physical_parameters, draw_pushes
 from pipeline.env.rewards import RewardFunction, RewardInputs
 from pipeline.env.sensing import Measurements, RobotIndices, body_grid, measure
@@ -286,13 +286,11 @@ class LocomotionCore:
         self.stats.torque_squared += np.mean(m.joint_torque**2, axis=1)
 
     def _observe(self, m: Measurements, ids: np.ndarray) -> np.ndarray:
+        sources = Sources(m, physics=self.physics, last_action=self.action)
         groups = []
         for group in self.layout.groups:
-            if group == "proprio":
-                clean = proprio(m, self.action, self.params.observation.imu_in_proprio)[ids]
-                groups.append(clean + self.noise_scales * self.noise.next(ids))
-            else:
-                groups.append(privileged(m, self.physics)[ids])
+            clean = self.layout.values(group, sources)[ids]
+            groups.append(clean + self.noise_scales * self.noise.next(ids) if group == "proprio" else clean)
         return np.concatenate(groups, axis=1).astype(np.float32)
 
     # --- episode ends ----------------------------------------------------------------------------
