@@ -1,24 +1,32 @@
-# The pipeline. Each stage is one `quadrl` command; deps list the library modules it imports (stages that
-# never read the student's parameters leave out pipeline/params/student.py), params its whole params.yaml
-# section. Reports (text and images) are committed to git (cache: false); data, models and Rerun recordings
-# live in the DVC cache.
+# The pipeline. Each stage is one `quadrl` command; deps list the data it reads and every repository file its
+# code imports (tests/test_architecture.py checks them against the imports; `python -m tests.import_graph
+# --write` regenerates them), params the params.yaml sections it reads. Reports (text and images) are committed to git
+# (cache: false); data, models and Rerun recordings live in the DVC cache.
 stages:
   terrain:
     cmd: quadrl terrain --params params.yaml --out data/terrain --previews reports/terrain --recording data/recordings/terrain.rrd
     deps:
-      - stages/terrain.py
-      - stages/common.py
+      - pipeline/errors.py
+      - pipeline/files.py
       - pipeline/params/__init__.py
       - pipeline/params/base.py
       - pipeline/params/env.py
-      - pipeline/params/terrain.py
-      - pipeline/params/teacher.py
       - pipeline/params/evaluate.py
-      - pipeline/terrain
-      - pipeline/files.py
+      - pipeline/params/student.py
+      - pipeline/params/teacher.py
+      - pipeline/params/terrain.py
+      - pipeline/runs/__init__.py
+      - pipeline/runs/terrain.py
+      - pipeline/terrain/__init__.py
+      - pipeline/terrain/generate.py
+      - pipeline/terrain/heightfield.py
+      - pipeline/terrain/preview.py
+      - pipeline/terrain/store.py
       - pipeline/viz/__init__.py
-      - pipeline/viz/recording.py
       - pipeline/viz/meshes.py
+      - pipeline/viz/recording.py
+      - stages/common.py
+      - stages/terrain.py
     params:
       - terrain
     outs:
@@ -30,23 +38,48 @@ stages:
     cmd: quadrl teacher --params params.yaml --terrain data/terrain --out data/teacher --checkpoints data/checkpoints/teacher --log reports/teacher/training.csv --metrics reports/teacher/metrics.json --no-progress
     deps:
       - data/terrain
-      - stages/teacher.py
-      - stages/common.py
+      - assets/go2.xml
+      - pipeline/env/__init__.py
+      - pipeline/env/core.py
+      - pipeline/env/curriculum.py
+      - pipeline/env/noise.py
+      - pipeline/env/observation_table.py
+      - pipeline/env/observations.py
+      - pipeline/env/randomization.py
+      - pipeline/env/rewards.py
+      - pipeline/env/sensing.py
+      - pipeline/env/terrain_sampling.py
+      - pipeline/env/vec_env.py
+      - pipeline/errors.py
+      - pipeline/evaluation/__init__.py
+      - pipeline/evaluation/episodes.py
+      - pipeline/files.py
+      - pipeline/hashing.py
       - pipeline/params/__init__.py
       - pipeline/params/base.py
       - pipeline/params/env.py
-      - pipeline/params/terrain.py
-      - pipeline/params/teacher.py
       - pipeline/params/evaluate.py
-      - pipeline/env
-      - pipeline/teacher
-      - pipeline/evaluation
+      - pipeline/params/student.py
+      - pipeline/params/teacher.py
+      - pipeline/params/terrain.py
       - pipeline/robot.py
+      - pipeline/runs/__init__.py
+      - pipeline/runs/teacher.py
       - pipeline/scene.py
-      - pipeline/terrain
-      - pipeline/files.py
-      - pipeline/hashing.py
-      - assets/go2.xml
+      - pipeline/seeds.py
+      - pipeline/teacher/__init__.py
+      - pipeline/teacher/checkpoints.py
+      - pipeline/teacher/monitor.py
+      - pipeline/teacher/policy.py
+      - pipeline/teacher/ppo.py
+      - pipeline/teacher/schedules.py
+      - pipeline/teacher/train.py
+      - pipeline/terrain/__init__.py
+      - pipeline/terrain/generate.py
+      - pipeline/terrain/heightfield.py
+      - pipeline/terrain/store.py
+      - stages/common.py
+      - stages/teacher.py
     params:
       - env
       - teacher
@@ -67,19 +100,49 @@ stages:
     deps:
       - data/teacher
       - data/terrain
-      - stages/rollouts.py
-      - stages/common.py
-      - pipeline/params
-      - pipeline/env
-      - pipeline/student
-      - pipeline/evaluation
-      - pipeline/teacher
-      - pipeline/robot.py
-      - pipeline/scene.py
-      - pipeline/terrain
+      - assets/go2.xml
+      - pipeline/env/__init__.py
+      - pipeline/env/core.py
+      - pipeline/env/curriculum.py
+      - pipeline/env/noise.py
+      - pipeline/env/observation_table.py
+      - pipeline/env/observations.py
+      - pipeline/env/randomization.py
+      - pipeline/env/rewards.py
+      - pipeline/env/sensing.py
+      - pipeline/env/terrain_sampling.py
+      - pipeline/env/vec_env.py
+      - pipeline/errors.py
+      - pipeline/evaluation/__init__.py
+      - pipeline/evaluation/episodes.py
       - pipeline/files.py
       - pipeline/hashing.py
-      - assets/go2.xml
+      - pipeline/params/__init__.py
+      - pipeline/params/base.py
+      - pipeline/params/env.py
+      - pipeline/params/evaluate.py
+      - pipeline/params/student.py
+      - pipeline/params/teacher.py
+      - pipeline/params/terrain.py
+      - pipeline/robot.py
+      - pipeline/runs/__init__.py
+      - pipeline/runs/rollouts.py
+      - pipeline/scene.py
+      - pipeline/seeds.py
+      - pipeline/student/__init__.py
+      - pipeline/student/collect.py
+      - pipeline/student/dataset.py
+      - pipeline/teacher/__init__.py
+      - pipeline/teacher/checkpoints.py
+      - pipeline/teacher/policy.py
+      - pipeline/teacher/ppo.py
+      - pipeline/teacher/schedules.py
+      - pipeline/terrain/__init__.py
+      - pipeline/terrain/generate.py
+      - pipeline/terrain/heightfield.py
+      - pipeline/terrain/store.py
+      - stages/common.py
+      - stages/rollouts.py
     params:
       - env
       - rollouts
@@ -91,19 +154,57 @@ stages:
       - data/rollouts
       - data/teacher
       - data/terrain
-      - stages/student.py
-      - stages/common.py
-      - pipeline/params
-      - pipeline/env
-      - pipeline/student
-      - pipeline/evaluation
-      - pipeline/teacher
-      - pipeline/robot.py
-      - pipeline/scene.py
-      - pipeline/terrain
+      - assets/go2.xml
+      - pipeline/env/__init__.py
+      - pipeline/env/core.py
+      - pipeline/env/curriculum.py
+      - pipeline/env/noise.py
+      - pipeline/env/observation_table.py
+      - pipeline/env/observations.py
+      - pipeline/env/randomization.py
+      - pipeline/env/rewards.py
+      - pipeline/env/sensing.py
+      - pipeline/env/terrain_sampling.py
+      - pipeline/env/vec_env.py
+      - pipeline/errors.py
+      - pipeline/evaluation/__init__.py
+      - pipeline/evaluation/episodes.py
       - pipeline/files.py
       - pipeline/hashing.py
-      - assets/go2.xml
+      - pipeline/params/__init__.py
+      - pipeline/params/base.py
+      - pipeline/params/env.py
+      - pipeline/params/evaluate.py
+      - pipeline/params/student.py
+      - pipeline/params/teacher.py
+      - pipeline/params/terrain.py
+      - pipeline/robot.py
+      - pipeline/runs/__init__.py
+      - pipeline/runs/student.py
+      - pipeline/scene.py
+      - pipeline/seeds.py
+      - pipeline/student/__init__.py
+      - pipeline/student/collect.py
+      - pipeline/student/dataset.py
+      - pipeline/student/export.py
+      - pipeline/student/finetune.py
+      - pipeline/student/history.py
+      - pipeline/student/network.py
+      - pipeline/student/selection.py
+      - pipeline/student/train.py
+      - pipeline/teacher/__init__.py
+      - pipeline/teacher/checkpoints.py
+      - pipeline/teacher/monitor.py
+      - pipeline/teacher/policy.py
+      - pipeline/teacher/ppo.py
+      - pipeline/teacher/schedules.py
+      - pipeline/teacher/train.py
+      - pipeline/terrain/__init__.py
+      - pipeline/terrain/generate.py
+      - pipeline/terrain/heightfield.py
+      - pipeline/terrain/store.py
+      - stages/common.py
+      - stages/student.py
     params:
       - env
       - rollouts
@@ -129,26 +230,57 @@ stages:
       - data/teacher
       - data/student
       - data/terrain
-      - stages/evaluate.py
-      - stages/common.py
-      - pipeline/student
-      - pipeline/viz
-      - pipeline/reporting/tables.py
+      - assets/go2.xml
+      - pipeline/env/__init__.py
+      - pipeline/env/core.py
+      - pipeline/env/curriculum.py
+      - pipeline/env/noise.py
+      - pipeline/env/observation_table.py
+      - pipeline/env/observations.py
+      - pipeline/env/randomization.py
+      - pipeline/env/rewards.py
+      - pipeline/env/sensing.py
+      - pipeline/env/terrain_sampling.py
+      - pipeline/env/vec_env.py
+      - pipeline/errors.py
+      - pipeline/evaluation/__init__.py
+      - pipeline/evaluation/episodes.py
+      - pipeline/evaluation/metrics.py
+      - pipeline/evaluation/trace.py
+      - pipeline/files.py
       - pipeline/params/__init__.py
       - pipeline/params/base.py
       - pipeline/params/env.py
-      - pipeline/params/terrain.py
-      - pipeline/params/teacher.py
       - pipeline/params/evaluate.py
-      - pipeline/env
-      - pipeline/evaluation
-      - pipeline/teacher
+      - pipeline/params/student.py
+      - pipeline/params/teacher.py
+      - pipeline/params/terrain.py
+      - pipeline/reporting/__init__.py
+      - pipeline/reporting/tables.py
       - pipeline/robot.py
+      - pipeline/runs/__init__.py
+      - pipeline/runs/evaluate.py
       - pipeline/scene.py
-      - pipeline/terrain
-      - pipeline/files.py
-      - pipeline/hashing.py
-      - assets/go2.xml
+      - pipeline/student/__init__.py
+      - pipeline/student/dataset.py
+      - pipeline/student/export.py
+      - pipeline/student/history.py
+      - pipeline/student/network.py
+      - pipeline/student/train.py
+      - pipeline/teacher/__init__.py
+      - pipeline/teacher/checkpoints.py
+      - pipeline/teacher/policy.py
+      - pipeline/teacher/ppo.py
+      - pipeline/teacher/schedules.py
+      - pipeline/terrain/__init__.py
+      - pipeline/terrain/generate.py
+      - pipeline/terrain/heightfield.py
+      - pipeline/terrain/store.py
+      - pipeline/viz/__init__.py
+      - pipeline/viz/episode.py
+      - pipeline/viz/meshes.py
+      - stages/common.py
+      - stages/evaluate.py
     params:
       - env
       - teacher
@@ -168,28 +300,55 @@ stages:
     cmd: quadrl ablate --params params.yaml --schedule ${item.schedule} --ent-coef ${item.ent_coef} --seed ${item.seed} --terrain data/terrain --out data/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed} --checkpoints data/checkpoints/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed}
     deps:
       - data/terrain
-      - stages/ablate.py
-      - stages/common.py
+      - assets/go2.xml
+      - pipeline/env/__init__.py
+      - pipeline/env/core.py
+      - pipeline/env/curriculum.py
+      - pipeline/env/noise.py
+      - pipeline/env/observation_table.py
+      - pipeline/env/observations.py
+      - pipeline/env/randomization.py
+      - pipeline/env/rewards.py
+      - pipeline/env/sensing.py
+      - pipeline/env/terrain_sampling.py
+      - pipeline/env/vec_env.py
+      - pipeline/errors.py
+      - pipeline/evaluation/__init__.py
+      - pipeline/evaluation/episodes.py
+      - pipeline/files.py
+      - pipeline/hashing.py
       - pipeline/params/__init__.py
       - pipeline/params/base.py
       - pipeline/params/env.py
-      - pipeline/params/terrain.py
-      - pipeline/params/teacher.py
       - pipeline/params/evaluate.py
-      - pipeline/env
-      - pipeline/evaluation
-      - pipeline/teacher
+      - pipeline/params/student.py
+      - pipeline/params/teacher.py
+      - pipeline/params/terrain.py
       - pipeline/robot.py
+      - pipeline/runs/__init__.py
+      - pipeline/runs/ablate.py
       - pipeline/scene.py
-      - pipeline/terrain
-      - pipeline/files.py
-      - pipeline/hashing.py
-      - assets/go2.xml
+      - pipeline/seeds.py
+      - pipeline/teacher/__init__.py
+      - pipeline/teacher/checkpoints.py
+      - pipeline/teacher/monitor.py
+      - pipeline/teacher/policy.py
+      - pipeline/teacher/ppo.py
+      - pipeline/teacher/schedules.py
+      - pipeline/teacher/train.py
+      - pipeline/teacher/variants.py
+      - pipeline/terrain/__init__.py
+      - pipeline/terrain/generate.py
+      - pipeline/terrain/heightfield.py
+      - pipeline/terrain/store.py
+      - stages/ablate.py
+      - stages/common.py
     params:
       - env
       - teacher
       - ablate.total_timesteps
       - ablate.eval_episodes
+      - ablate.eval_seed
     outs:
       - data/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed}
       - data/checkpoints/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed}:
@@ -208,13 +367,54 @@ stages:
       - reports/evaluation
       - data/rollouts/manifest.json
       - data/ablate
-      - stages/report.py
-      - stages/common.py
-      - pipeline/reporting
-      - pipeline/params
-      - pipeline/teacher/ablation.py
-      - pipeline/teacher/train.py
+      - assets/go2.xml
+      - pipeline/env/__init__.py
+      - pipeline/env/core.py
+      - pipeline/env/curriculum.py
+      - pipeline/env/noise.py
+      - pipeline/env/observation_table.py
+      - pipeline/env/observations.py
+      - pipeline/env/randomization.py
+      - pipeline/env/rewards.py
+      - pipeline/env/sensing.py
+      - pipeline/env/terrain_sampling.py
+      - pipeline/env/vec_env.py
+      - pipeline/errors.py
       - pipeline/files.py
+      - pipeline/hashing.py
+      - pipeline/params/__init__.py
+      - pipeline/params/base.py
+      - pipeline/params/env.py
+      - pipeline/params/evaluate.py
+      - pipeline/params/student.py
+      - pipeline/params/teacher.py
+      - pipeline/params/terrain.py
+      - pipeline/reporting/__init__.py
+      - pipeline/reporting/ablation.py
+      - pipeline/reporting/claims.py
+      - pipeline/reporting/figures.py
+      - pipeline/reporting/inputs.py
+      - pipeline/reporting/readme.py
+      - pipeline/reporting/stats.py
+      - pipeline/reporting/tables.py
+      - pipeline/robot.py
+      - pipeline/runs/__init__.py
+      - pipeline/runs/report.py
+      - pipeline/scene.py
+      - pipeline/seeds.py
+      - pipeline/teacher/__init__.py
+      - pipeline/teacher/checkpoints.py
+      - pipeline/teacher/monitor.py
+      - pipeline/teacher/ppo.py
+      - pipeline/teacher/schedules.py
+      - pipeline/teacher/train.py
+      - pipeline/teacher/variants.py
+      - pipeline/terrain/__init__.py
+      - pipeline/terrain/generate.py
+      - pipeline/terrain/heightfield.py
+      - pipeline/terrain/store.py
+      - stages/common.py
+      - stages/report.py
     params:
       - env
       - teacher

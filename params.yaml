@@ -50,3 +50,5 @@ ablate:
   seeds: [0, 1]
   total_timesteps: 1000000
   eval_episodes: 8
+  # Every variant is evaluated on the same episodes (level k: eval_seed + k).
+  eval_seed: 40000

@@ -161,21 +161,11 @@ def foot_geom_ids(model: mujoco.MjModel) -> np.ndarray:
     return geom_ids(model, FOOT_GEOMS)
 
 
-def body_contact_geom_ids(model: mujoco.MjModel) -> np.ndarray:
-    """Ids of BODY_CONTACT_GEOMS (ground contact = fall)."""
-    return geom_ids(model, BODY_CONTACT_GEOMS)
-
-
 def sensor_slice(model: mujoco.MjModel, name: str) -> slice:
     """Slice of ``data.sensordata`` holding the named sensor."""
     (i,) = name_ids(model, mujoco.mjtObj.mjOBJ_SENSOR, [name])
     adr = int(model.sensor_adr[i])
     return slice(adr, adr + int(model.sensor_dim[i]))
-
-
-def sensor_addresses(model: mujoco.MjModel, names) -> np.ndarray:
-    """Start indices into ``data.sensordata`` of the named sensors (use for 1-d sensors)."""
-    return model.sensor_adr[name_ids(model, mujoco.mjtObj.mjOBJ_SENSOR, names)].astype(int)
 
 
 # --- actuator modes ---------------------------------------------------------------------------

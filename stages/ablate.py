@@ -5,12 +5,8 @@ from typing import Annotated
 
 import typer
 
-from pipeline.params import ParamsError
-from pipeline.teacher.ablation import run_variant
-from pipeline.teacher.checkpoints import CheckpointError
-from pipeline.teacher.monitor import TrainingDivergedError
-from pipeline.terrain.store import TerrainFileError
-from stages.common import ParamsOption, TerrainFolder, load_params_or_exit
+from pipeline.runs import ablate as stage
+from stages.common import ParamsOption, TerrainFolder, load_params_or_exit, reported_errors
 
 
 def ablate(
@@ -24,14 +20,8 @@ def ablate(
 ) -> None:
     """Train the default teacher with one schedule, entropy coefficient and seed at `ablate.total_timesteps`."""
     loaded = load_params_or_exit(params)
-    try:
-        summary = run_variant(loaded, schedule, ent_coef, seed, terrain, out, checkpoints)
-    except ParamsError as error:
-        typer.echo(f"error: {error}", err=True)
-        raise typer.Exit(code=2) from None
-    except (TerrainFileError, TrainingDivergedError, CheckpointError) as error:
-        typer.echo(f"error: {error}", err=True)
-        raise typer.Exit(code=1) from None
+    with reported_errors():
+        summary = stage.run(loaded, schedule, ent_coef, seed, terrain, out, checkpoints)
     typer.echo(
         f"ablate {summary['variant']}: {summary['timesteps']} steps in {summary['wall_time_s'] / 60:.1f} min, "
         f"final return {summary['final_return']:.1f} (peak {summary['peak_return']:.1f}), "

@@ -1,15 +1,13 @@
 """`quadrl bench`: throughput of the simulation and of PPO, as a table (a tool, not a DVC stage)."""
 
-import json
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from pipeline.bench import BenchSettings, format_table, ratios, run_bench
-from pipeline.files import atomic_write_text
-from pipeline.terrain.store import generate_terrain_set
-from stages.common import ParamsOption, load_params_or_exit
+from pipeline.runs import bench as tool
+from pipeline.runs.bench import BenchSettings
+from stages.common import ParamsOption, load_params_or_exit, reported_errors
 
 
 def bench(
@@ -27,9 +25,6 @@ def bench(
         num_threads=num_threads or loaded.env.num_threads,
         seconds=seconds,
     )
-    terrains = generate_terrain_set(loaded.terrain, "train")
-    results = run_bench(loaded, terrains, settings, log=typer.echo)
-    typer.echo("\n" + format_table(results, settings))
-    if json_path is not None:
-        payload = {**results, "ratios": ratios(results), "settings": settings.__dict__}
-        atomic_write_text(json_path, json.dumps(payload, indent=2) + "\n")
+    with reported_errors():
+        table = tool.run(loaded, settings, json_path, log=typer.echo)
+    typer.echo("\n" + table)

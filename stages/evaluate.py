@@ -5,9 +5,9 @@ from typing import Annotated
 
 import typer
 
-from pipeline.evaluation.run import EvaluateOutputs, run_evaluation
-from pipeline.terrain.store import TerrainFileError
-from stages.common import ParamsOption, TerrainFolder, TeacherFolder, StudentFolder, load_params_or_exit
+from pipeline.runs import evaluate as stage
+from pipeline.runs.evaluate import EvaluateOutputs
+from stages.common import ParamsOption, StudentFolder, TeacherFolder, TerrainFolder, load_params_or_exit, reported_errors
 
 
 def evaluate(
@@ -28,11 +28,8 @@ def evaluate(
     """Run both policies with fixed seeds on every level of the evaluation terrains."""
     loaded = load_params_or_exit(params)
     outputs = EvaluateOutputs(metrics, table / "metrics.csv", table / "metrics.md", table / "run.json", recordings)
-    try:
-        result = run_evaluation(loaded, teacher, student, terrain, outputs)
-    except (FileNotFoundError, TerrainFileError) as error:
-        typer.echo(f"error: {error}", err=True)
-        raise typer.Exit(code=1) from None
+    with reported_errors():
+        result = stage.run(loaded, teacher, student, terrain, outputs)
     for policy, levels in result["metrics"].items():
         for level, m in levels.items():
             typer.echo(

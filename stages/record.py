@@ -3,16 +3,12 @@
 from pathlib import Path
 from typing import Annotated
 
-import torch
 import typer
 
-from pipeline.evaluation.policies import TeacherPolicy
-from pipeline.evaluation.run import POLICIES, evaluate_policy_on_level
 from pipeline.params import LEVEL_NAMES
-from pipeline.scene import build_scene
-from pipeline.terrain.store import TerrainFileError, load_terrains
-from pipeline.viz.episode import record_episode
-from stages.common import ParamsOption, TerrainFolder, TeacherFolder, StudentFolder, load_params_or_exit
+from pipeline.runs import record as tool
+from pipeline.runs.evaluate import POLICIES
+from stages.common import ParamsOption, StudentFolder, TeacherFolder, TerrainFolder, load_params_or_exit, reported_errors
 
 
 def record(
@@ -33,17 +29,9 @@ def record(
         raise typer.Exit(code=2)
     loaded = load_params_or_exit(params)
     out = out or Path("recordings") / f"{policy}_{level}.rrd"
-    try:
-        terrains = load_terrains(terrain, "eval")
-        torch.set_num_threads(1)
-        teacher_policy = TeacherPolicy(teacher) if policy == "teacher" else None
-        _, traces = evaluate_policy_on_level(policy, teacher_policy, student, loaded, terrains, level, episodes=1)
-    except (FileNotFoundError, TerrainFileError) as error:
-        typer.echo(f"error: {error}", err=True)
-        raise typer.Exit(code=1) from None
-    record_episode(out, traces[0], terrains.levels[level], build_scene(terrains.levels[level]),
-                   f"{policy} on {level}", loaded.evaluate.recording_mesh_vertices)
+    with reported_errors():
+        trace = tool.run(loaded, policy, level, teacher, student, terrain, out)
     typer.echo(
-        f"{out}: {policy} on {level}, {traces[0].steps * traces[0].control_dt:.1f} s, "
-        f"{'fell' if traces[0].fell else 'no fall'}, {out.stat().st_size / 1e6:.1f} MB (open with `rerun {out}`)"
+        f"{out}: {policy} on {level}, {trace.steps * trace.control_dt:.1f} s, "
+        f"{'fell' if trace.fell else 'no fall'}, {out.stat().st_size / 1e6:.1f} MB (open with `rerun {out}`)"
     )

@@ -5,9 +5,9 @@ from typing import Annotated
 
 import typer
 
-from pipeline.reporting.ablation import AblationError
-from pipeline.reporting.readme import ReportInputError, ReportInputs, ReportOutputs, build_report
-from stages.common import ParamsOption, RolloutsFolder, load_params_or_exit
+from pipeline.runs import report as stage
+from pipeline.runs.report import ReportInputs, ReportOutputs
+from stages.common import ParamsOption, RolloutsFolder, load_params_or_exit, reported_errors
 
 
 def report(
@@ -33,9 +33,6 @@ def report(
         ablation=ablation,
     )
     outputs = ReportOutputs(readme=reports / "README.md", figures=reports / "figures", ablation_tables=reports / "ablation")
-    try:
-        path = build_report(loaded, inputs, outputs)
-    except (ReportInputError, AblationError) as error:
-        typer.echo(f"error: {error}", err=True)
-        raise typer.Exit(code=1) from None
+    with reported_errors():
+        path = stage.run(loaded, inputs, outputs)
     typer.echo(f"report: {path}")

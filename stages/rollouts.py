@@ -5,9 +5,8 @@ from typing import Annotated
 
 import typer
 
-from pipeline.student.stages import run_rollouts
-from pipeline.terrain.store import TerrainFileError
-from stages.common import ParamsOption, TerrainFolder, TeacherFolder, load_params_or_exit
+from pipeline.runs import rollouts as stage
+from stages.common import ParamsOption, TeacherFolder, TerrainFolder, load_params_or_exit, reported_errors
 
 
 def rollouts(
@@ -20,9 +19,6 @@ def rollouts(
 ) -> None:
     """Run the teacher on every level and store proprio, privileged, teacher action, reward, dones, level, episode."""
     loaded = load_params_or_exit(params)
-    try:
-        manifest = run_rollouts(loaded, teacher, terrain, out)
-    except (FileNotFoundError, TerrainFileError) as error:
-        typer.echo(f"error: {error}", err=True)
-        raise typer.Exit(code=1) from None
+    with reported_errors():
+        manifest = stage.run(loaded, teacher, terrain, out)
     typer.echo(f"rollouts: {manifest['samples']} samples -> {out}")

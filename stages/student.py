@@ -5,10 +5,9 @@ from typing import Annotated
 
 import typer
 
-from pipeline.student.dataset import DatasetError
-from pipeline.student.stages import StudentOutputs, run_student
-from pipeline.terrain.store import TerrainFileError
-from stages.common import ParamsOption, TerrainFolder, TeacherFolder, RolloutsFolder, load_params_or_exit
+from pipeline.runs import student as stage
+from pipeline.runs.student import StudentOutputs
+from stages.common import ParamsOption, RolloutsFolder, TeacherFolder, TerrainFolder, load_params_or_exit, reported_errors
 
 
 def student(
@@ -30,11 +29,8 @@ def student(
     """Clone the teacher from its rollouts, run DAgger rounds, fine-tune with PPO (optional), export, and compare
     with the teacher per level."""
     loaded = load_params_or_exit(params)
-    try:
-        result = run_student(loaded, rollouts, teacher, terrain, StudentOutputs(out, log, metrics, finetune_log))
-    except (DatasetError, FileNotFoundError, TerrainFileError) as error:
-        typer.echo(f"error: {error}", err=True)
-        raise typer.Exit(code=1) from None
+    with reported_errors():
+        result = stage.run(loaded, rollouts, teacher, terrain, StudentOutputs(out, log, metrics, finetune_log))
     for level, row in result["student_vs_teacher"].items():
         ratio = "n/a" if row["distance_ratio"] is None else f"{row['distance_ratio']:.2f}"
         typer.echo(f"  {level:<14} distance ratio {ratio}  fall-rate gap {row['fall_rate_gap']:+.2f}")

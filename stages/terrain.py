@@ -5,8 +5,9 @@ from typing import Annotated
 
 import typer
 
-from pipeline.terrain.build import TerrainOutputs, build_terrains
-from stages.common import ParamsOption, load_params_or_exit
+from pipeline.runs import terrain as stage
+from pipeline.runs.terrain import TerrainOutputs
+from stages.common import ParamsOption, load_params_or_exit, reported_errors
 
 
 def terrain(
@@ -21,7 +22,8 @@ def terrain(
 ) -> None:
     """Generate the four curriculum levels from `terrain.seed` (and an evaluation set from `terrain.eval_seed`)."""
     settings = load_params_or_exit(params).terrain
-    metadata = build_terrains(settings, TerrainOutputs(data_dir=out, preview_dir=previews, recording=recording))
+    with reported_errors():
+        metadata = stage.run(settings, TerrainOutputs(data_dir=out, preview_dir=previews, recording=recording))
     rows, cols = metadata["shape"]
     typer.echo(
         f"terrain: {len(metadata['levels'])} levels x {len(metadata['files'])} splits, "

@@ -28,7 +28,7 @@ TINY_PARAMS = {
     "evaluate": {"episodes": 2, "recording_mesh_vertices": 400},
     "ablate": {
         "schedules": ["fixed", "adaptive"], "ent_coefs": [0.0, 0.01], "seeds": [0], "total_timesteps": 64,
-        "eval_episodes": 1,
+        "eval_episodes": 1, "eval_seed": 40_000,
     },
 }
 """Every stage in seconds: small terrains, 4 robots, 0.4 s episodes, 256 teacher steps, and a 2 x 2 x 1

@@ -8,7 +8,7 @@ import torch
 
 from pipeline.env.observations import ObservationLayout
 from pipeline.env.vec_env import Go2VecEnv
-from pipeline.evaluation.policies import TeacherPolicy
+from pipeline.teacher.policy import TeacherPolicy
 from pipeline.params import validate_params
 from pipeline.params.student import FinetuneParams
 from pipeline.student.collect import proprio_features
@@ -18,7 +18,8 @@ from pipeline.student.finetune import (
 from pipeline.student.network import StudentNetwork
 from pipeline.student.train import StudentDriver
 from pipeline.teacher.train import TeacherOutputs, train_teacher
-from pipeline.terrain.build import TerrainOutputs, build_terrains
+from pipeline.runs.terrain import TerrainOutputs
+from pipeline.runs.terrain import run as build_terrains
 from pipeline.terrain.store import load_terrains
 from tests.conftest import TINY_PARAMS
 

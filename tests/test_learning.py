@@ -8,7 +8,8 @@ import yaml
 
 from pipeline.params import validate_params
 from pipeline.teacher.train import TeacherOutputs, read_log, train_teacher
-from pipeline.terrain.build import TerrainOutputs, build_terrains
+from pipeline.runs.terrain import TerrainOutputs
+from pipeline.runs.terrain import run as build_terrains
 from tests.conftest import REPO_ROOT
 
 pytestmark = pytest.mark.slow

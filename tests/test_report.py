@@ -10,9 +10,11 @@ import pytest
 from pipeline.params import LEVEL_NAMES, validate_params
 from pipeline.reporting.ablation import AblationError, load_runs, summarize_runs
 from pipeline.reporting.claims import compare, student_near_teacher
-from pipeline.reporting.readme import ReportInputError, ReportInputs, ReportOutputs, build_report
+from pipeline.reporting.inputs import ReportInputError
+from pipeline.runs.report import ReportInputs, ReportOutputs
+from pipeline.runs.report import run as build_report
 from pipeline.reporting.tables import markdown_table
-from pipeline.teacher.ablation import smoothed, summarize_training, variant_name, variant_params
+from pipeline.teacher.variants import smoothed, summarize_training, variant_name, variant_params
 
 FEET = [0.4, 0.4, 0.5, 0.4]
 

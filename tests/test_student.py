@@ -12,9 +12,12 @@ from pipeline.params.student import StudentParams
 from pipeline.student.dataset import DatasetError, Rollouts, load_rollouts, save_rollouts
 from pipeline.student.history import HistoryBuffer, history_windows
 from pipeline.student.network import StudentNetwork
-from pipeline.student.stages import StudentOutputs, run_rollouts, run_student
+from pipeline.runs.rollouts import run as run_rollouts
+from pipeline.runs.student import StudentOutputs
+from pipeline.runs.student import run as run_student
 from pipeline.teacher.train import TeacherOutputs, train_teacher
-from pipeline.terrain.build import TerrainOutputs, build_terrains
+from pipeline.runs.terrain import TerrainOutputs
+from pipeline.runs.terrain import run as build_terrains
 from tests.conftest import TINY_PARAMS
 
 
@@ -97,7 +100,7 @@ def test_history_windows_match_the_runtime_buffer_across_episode_resets():
 
 @pytest.mark.parametrize("encoder", ["tcn", "gru"])
 def test_exported_student_matches_the_network(encoder: str, tmp_path: Path):
-    from pipeline.student.stages import export_student
+    from pipeline.student.export import export_student
 
     torch.manual_seed(0)
     network = StudentNetwork(7, 20, encoder, 8, (16,), 3, torch.randn(7), torch.rand(7) + 0.5)

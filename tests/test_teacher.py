@@ -14,7 +14,8 @@ from pipeline.teacher.checkpoints import CheckpointStore
 from pipeline.teacher.monitor import TrainingDivergedError, _check_finite
 from pipeline.teacher.schedules import KLAdaptiveLR, gaussian_kl, linear
 from pipeline.teacher.train import TeacherOutputs, read_log, train_teacher
-from pipeline.terrain.build import TerrainOutputs, build_terrains
+from pipeline.runs.terrain import TerrainOutputs
+from pipeline.runs.terrain import run as build_terrains
 from tests.conftest import TINY_PARAMS
 
 
@@ -208,7 +209,7 @@ def test_a_loaded_adaptive_ppo_keeps_adapting(tiny_terrain: Path, tmp_path: Path
     params = validate_params({**TINY_TEACHER, "teacher": {**TINY_TEACHER["teacher"], "ppo": {
         **TINY_TEACHER["teacher"]["ppo"], "schedule": "adaptive"}}})
     env = Go2VecEnv(params.env, load_terrains(tiny_terrain))
-    model = make_ppo(env, params.teacher)
+    model = make_ppo(env, params.teacher, params.teacher.seed)
     model.kl_schedule.lr = 1.234e-3
     model.save(tmp_path / "m.zip")
     loaded = AdaptivePPO.load(tmp_path / "m.zip", env=env, device="cpu")

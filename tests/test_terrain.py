@@ -10,7 +10,8 @@ import pytest
 from pipeline import robot
 from pipeline.params import LEVEL_NAMES, TerrainParams
 from pipeline.scene import build_scene
-from pipeline.terrain.build import TerrainOutputs, build_terrains
+from pipeline.runs.terrain import TerrainOutputs
+from pipeline.runs.terrain import run as build_terrains
 from pipeline.terrain.generate import generate_terrains, spawn_x
 from pipeline.terrain.heightfield import Heightfield, roughness, slope_angles_deg
 from pipeline.terrain.store import TerrainFileError, load_terrains

@@ -8,12 +8,11 @@ Default weights per reward set are in `pipeline/params/env.py` (REWARD_SETS).
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal
+from typing import Literal
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from pipeline.params.env import RewardParams
+from pipeline.params.env import REWARD_TERM_NAMES, RewardParams
 
 
 @dataclass(frozen=True)
@@ -41,7 +40,7 @@ class RewardInputs:
 
 
 Kind = Literal["reward", "penalty"]
-TermFunction = Callable[[RewardInputs, "RewardParams"], np.ndarray]
+TermFunction = Callable[[RewardInputs, RewardParams], np.ndarray]
 
 
 @dataclass(frozen=True)
@@ -74,25 +73,25 @@ def term(kind: Kind) -> Callable[[TermFunction], TermFunction]:
 
 
 @term("reward")
-def forward_velocity(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def forward_velocity(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """r_v = min(v_x, cap): forward speed, capped to avoid sprinting gaits."""
     return np.minimum(s.base_lin_vel[:, 0], p.max_forward_velocity)
 
 
 @term("penalty")
-def body_motion(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def body_motion(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """r_b = 1.25 v_z^2 + 0.4 w_roll^2 + 0.4 w_pitch^2: bouncing and rocking."""
     return 1.25 * s.base_lin_vel[:, 2] ** 2 + 0.4 * s.base_ang_vel[:, 0] ** 2 + 0.4 * s.base_ang_vel[:, 1] ** 2
 
 
 @term("penalty")
-def joint_velocity(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def joint_velocity(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """r_jv = sum of squared joint velocities."""
     return np.sum(s.joint_vel**2, axis=1)
 
 
 @term("penalty")
-def joint_torque(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def joint_torque(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """r_T = sum of squared actual joint torques."""
     return np.sum(s.joint_torque**2, axis=1)
 
@@ -101,62 +100,62 @@ def joint_torque(s: RewardInputs, p: "RewardParams") -> np.ndarray:
 
 
 @term("reward")
-def velocity_tracking(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def velocity_tracking(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """Forward speed near the target: exp(-(v_x - v*)^2 / 0.25)."""
     return np.exp(-((s.base_lin_vel[:, 0] - p.target_velocity) ** 2) / 0.25)
 
 
 @term("reward")
-def posture(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def posture(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """Level base (no roll or pitch): exp(-|g_xy|^2 / 0.05)."""
     return np.exp(-np.sum(s.projected_gravity[:, :2] ** 2, axis=1) / 0.05)
 
 
 @term("reward")
-def height(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def height(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """Base height near the target: exp(-(h - h*)^2 / 0.005)."""
     return np.exp(-((s.base_height - p.target_height) ** 2) / 0.005)
 
 
 @term("reward")
-def joint_deviation(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def joint_deviation(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """No extreme joint angles: exp(-|q - q_home|^2 / 2)."""
     return np.exp(-np.sum(s.joint_pos**2, axis=1) / 2.0)
 
 
 @term("reward")
-def control(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def control(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """Small torques: exp(-mean((tau / tau_max)^2) / 0.1)."""
     return np.exp(-np.mean((s.joint_torque / s.torque_limits) ** 2, axis=1) / 0.1)
 
 
 @term("reward")
-def smoothness(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def smoothness(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """Gradual action changes: exp(-|a - a_prev|^2 / 2)."""
     return np.exp(-np.sum((s.action - s.previous_action) ** 2, axis=1) / 2.0)
 
 
 @term("reward")
-def lateral(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def lateral(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """Little side-to-side drift: exp(-v_y^2 / 0.1)."""
     return np.exp(-(s.base_lin_vel[:, 1] ** 2) / 0.1)
 
 
 @term("reward")
-def alive(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def alive(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """1 for every step the robot has not fallen."""
     return np.ones(s.base_height.shape)
 
 
 @term("reward")
-def leg_spread(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def leg_spread(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """Rear hips not collapsed inward (RL inward is negative, RR inward positive): exp(-inward^2 / 0.01)."""
     inward = np.minimum(s.rear_hip_pos[:, 0], 0.0) ** 2 + np.maximum(s.rear_hip_pos[:, 1], 0.0) ** 2
     return np.exp(-inward / 0.01)
 
 
 @term("reward")
-def step_length(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def step_length(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """Longer steps: forward distance of the swings that ended this step, each capped at 0.3 m, summed and
     divided by 0.6 (a trot lands two feet at once), at most 1."""
     return np.minimum(np.sum(np.clip(s.step_length, 0.0, 0.3), axis=1) / 0.6, 1.0)
@@ -166,14 +165,14 @@ def step_length(s: RewardInputs, p: "RewardParams") -> np.ndarray:
 
 
 @term("penalty")
-def foot_clearance(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def foot_clearance(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """Swinging feet below the clearance height, weighted by their speed (the seed's future work)."""
     shortfall = np.maximum(p.foot_clearance_height - s.foot_height, 0.0) ** 2
     return np.sum(shortfall * s.foot_speed_xy * ~s.foot_contact, axis=1)
 
 
 @term("reward")
-def feet_air_time(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def feet_air_time(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """legged_gym's stepping reward: at each touchdown, swing duration (credited up to `air_time_max`)
     minus the target (may be negative)."""
     credited = np.minimum(s.swing_time, p.air_time_max) - p.air_time_target
@@ -181,55 +180,55 @@ def feet_air_time(s: RewardInputs, p: "RewardParams") -> np.ndarray:
 
 
 @term("penalty")
-def long_swing(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def long_swing(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """Feet held in the air longer than `air_time_max` (three-legged gaits): seconds beyond it, summed."""
     return np.sum(np.maximum(s.air_time - p.air_time_max, 0.0), axis=1)
 
 
 @term("penalty")
-def action_rate(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def action_rate(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """Squared change of the action between steps."""
     return np.sum((s.action - s.previous_action) ** 2, axis=1)
 
 
 @term("penalty")
-def yaw_rate(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def yaw_rate(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """Squared yaw rate w_z^2: turning away from the walking direction (the task has no heading command)."""
     return s.base_ang_vel[:, 2] ** 2
 
 
 @term("penalty")
-def heading(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def heading(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """Squared heading error: the base's yaw away from the walking direction +x, rad^2."""
     return s.heading_error**2
 
 
 @term("penalty")
-def lateral_velocity(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def lateral_velocity(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """Squared sideways speed v_y^2 (body frame): crabbing off the course."""
     return s.base_lin_vel[:, 1] ** 2
 
 
 @term("penalty")
-def orientation(s: RewardInputs, p: "RewardParams") -> np.ndarray:
+def orientation(s: RewardInputs, p: RewardParams) -> np.ndarray:
     """Squared tilt of the base: |g_xy|^2."""
     return np.sum(s.projected_gravity[:, :2] ** 2, axis=1)
 
 
-def _check_reward_sets() -> None:
-    from pipeline.params.env import REWARD_SETS
+def _check_registry() -> None:
+    """The functions defined here are exactly the names params validates against, in the same order."""
+    if tuple(TERMS) != REWARD_TERM_NAMES:
+        raise RuntimeError(f"reward terms defined {list(TERMS)} differ from params' REWARD_TERM_NAMES "
+                           f"{list(REWARD_TERM_NAMES)}")
 
-    for name, weights in REWARD_SETS.items():
-        missing = sorted(set(weights) - set(TERMS))
-        if missing:
-            raise RuntimeError(f"reward set {name!r} names terms with no function: {missing}")
+
+_check_registry()
 
 
 class RewardFunction:
     """The weighted sum of the active terms (weight > 0); returns the total and each weighted term."""
 
-    def __init__(self, params: "RewardParams") -> None:
-        _check_reward_sets()
+    def __init__(self, params: RewardParams) -> None:
         self.params = params
         self.weights = {name: w for name, w in params.resolved_weights().items() if w > 0}
         if not self.weights:

@@ -1,11 +1,17 @@
 """One episode per robot on a pinned level: run a policy and collect the episode summaries."""
 
+from collections.abc import Callable
+
 import numpy as np
 
 from pipeline.env.vec_env import Go2VecEnv
-from pipeline.evaluation.policies import Policy
+from pipeline.params import LEVEL_NAMES
 from pipeline.params.env import CurriculumParams, EnvParams
 from pipeline.terrain.store import TerrainSet
+
+Policy = Callable[[np.ndarray], np.ndarray]
+"""(N, D) raw observations -> (N, 12) actions. A stateful policy may also have `reset(ids)`, called with the
+robots whose episodes just ended."""
 
 
 def pinned_env_params(env: EnvParams, level: str, num_envs: int) -> EnvParams:
@@ -50,9 +56,7 @@ def summarize(episodes: list[dict]) -> dict[str, float | list[float]]:
 def evaluate_levels(
     policy: Policy, env_params: EnvParams, terrains: TerrainSet, episodes: int, seed: int
 ) -> dict[str, dict]:
-    """`summarize(run_episodes(...))` on every level, in curriculum order."""
-    from pipeline.params import LEVEL_NAMES
-
+    """`summarize(run_episodes(...))` on every level, in curriculum order (level k: seed + k)."""
     return {
         level: summarize(run_episodes(policy, env_params, terrains, level, episodes, seed + index))
         for index, level in enumerate(LEVEL_NAMES)

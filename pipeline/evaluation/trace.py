@@ -14,7 +14,7 @@ from pipeline import robot
 from pipeline.env.core import LocomotionCore, StepResult
 from pipeline.env.vec_env import Go2VecEnv
 from pipeline.evaluation.episodes import pinned_env_params
-from pipeline.evaluation.policies import Policy
+from pipeline.evaluation.episodes import Policy
 from pipeline.params.env import EnvParams
 from pipeline.terrain.store import TerrainSet
 

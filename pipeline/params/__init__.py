@@ -14,14 +14,17 @@ from pipeline.params.base import StrictModel
 from pipeline.params.env import EnvParams
 from pipeline.params.evaluate import AblateParams, EvaluateParams
 from pipeline.params.student import RolloutsParams, StudentParams
-from pipeline.params.teacher import TeacherParams
+from pipeline.params.teacher import TeacherParams, minibatch_problem
 from pipeline.params.terrain import LEVEL_NAMES, LevelParams, TerrainParams
+from pipeline.errors import PipelineError
 
 __all__ = ["AblateParams", "EnvParams", "EvaluateParams", "TeacherParams", "LEVEL_NAMES", "LevelParams", "Params", "ParamsError", "TerrainParams", "load_params", "validate_params"]
 
 
-class ParamsError(ValueError):
+class ParamsError(PipelineError, ValueError):
     """A parameter file that is missing, unparsable or invalid."""
+
+    exit_code = 2
 
 
 class Params(StrictModel):
@@ -51,12 +54,9 @@ class Params(StrictModel):
             )
         robots, robots_key = ((self.env.num_envs, "env.num_envs") if self.teacher.num_envs is None
                               else (self.teacher.num_envs, "teacher.num_envs"))
-        rollout = robots * self.teacher.ppo.n_steps
-        if rollout % self.teacher.ppo.num_minibatches:
-            raise ValueError(
-                f"teacher.ppo.num_minibatches ({self.teacher.ppo.num_minibatches}) must divide {robots_key} x "
-                f"teacher.ppo.n_steps ({robots} x {self.teacher.ppo.n_steps} = {rollout})"
-            )
+        problem = minibatch_problem(robots, robots_key, self.teacher.ppo)
+        if problem:
+            raise ValueError(problem)
         return self
 
 

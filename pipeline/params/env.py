@@ -63,6 +63,14 @@ class ObservationParams(StrictModel):
         return self
 
 
+REWARD_TERM_NAMES = (
+    "forward_velocity", "body_motion", "joint_velocity", "joint_torque", "velocity_tracking", "posture", "height",
+    "joint_deviation", "control", "smoothness", "lateral", "alive", "leg_spread", "step_length", "foot_clearance",
+    "feet_air_time", "long_swing", "action_rate", "yaw_rate", "heading", "lateral_velocity", "orientation",
+)
+"""Every reward term `env.reward.weights` may name, in registry order. The functions are in
+`pipeline/env/rewards.py`, which checks at import that it defines exactly these."""
+
 REWARD_SETS: dict[str, dict[str, float]] = {
     # J = 0.4 r_v - 0.3 r_b - 3e-5 r_jv - 4e-5 r_T (the signs are the terms' kinds, see pipeline/env/rewards.py)
     "seed000": {"forward_velocity": 0.4, "body_motion": 0.3, "joint_velocity": 3e-5, "joint_torque": 4e-5},
@@ -107,11 +115,9 @@ class RewardParams(StrictModel):
 
     @model_validator(mode="after")
     def _weights_are_known_and_nonnegative(self) -> Self:
-        from pipeline.env.rewards import TERMS  # the registry of term functions
-
-        unknown = sorted(set(self.weights) - set(TERMS))
+        unknown = sorted(set(self.weights) - set(REWARD_TERM_NAMES))
         if unknown:
-            raise ValueError(f"unknown reward term(s) {unknown} in weights; known terms: {sorted(TERMS)}")
+            raise ValueError(f"unknown reward term(s) {unknown} in weights; known terms: {sorted(REWARD_TERM_NAMES)}")
         negative = {name: value for name, value in self.weights.items() if value < 0}
         if negative:
             raise ValueError(
@@ -121,9 +127,7 @@ class RewardParams(StrictModel):
 
     def resolved_weights(self) -> dict[str, float]:
         """Weight of every registered term: the set's defaults, then the overrides, then 0."""
-        from pipeline.env.rewards import TERMS
-
-        weights = {name: 0.0 for name in TERMS}
+        weights = {name: 0.0 for name in REWARD_TERM_NAMES}
         weights.update(REWARD_SETS[self.set])
         weights.update(self.weights)
         return weights

@@ -38,6 +38,8 @@ class AblateParams(StrictModel):
     """Environment steps per variant (reduced from the teacher's budget)."""
     eval_episodes: int = Field(8, ge=1)
     """Episodes per level when each variant is evaluated."""
+    eval_seed: int = Field(40_000, ge=0)
+    """Seed of the variants' evaluation episodes (level k: this + k), the same episodes for every variant."""
 
     @model_validator(mode="after")
     def _non_empty_and_distinct(self) -> Self:

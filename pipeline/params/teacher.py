@@ -76,3 +76,12 @@ class TeacherParams(StrictModel):
     """Print a one-line summary every this many PPO iterations."""
     eval_episodes: int = Field(16, ge=1)
     """After training: episodes per level on the evaluation terrains for `reports/teacher/metrics.json`."""
+
+
+def minibatch_problem(robots: int, robots_key: str, ppo: PPOParams) -> str | None:
+    """Why `ppo.num_minibatches` cannot split a rollout of `robots` x `ppo.n_steps` (None: it can)."""
+    rollout = robots * ppo.n_steps
+    if rollout % ppo.num_minibatches == 0:
+        return None
+    return (f"teacher.ppo.num_minibatches ({ppo.num_minibatches}) must divide {robots_key} x teacher.ppo.n_steps "
+            f"({robots} x {ppo.n_steps} = {rollout})")

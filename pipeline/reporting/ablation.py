@@ -7,8 +7,9 @@ import pandas as pd
 
 from pipeline.params import LEVEL_NAMES
 from pipeline.reporting.inputs import read_json
-from pipeline.teacher.ablation import SUMMARY_FILE
+from pipeline.teacher.variants import SUMMARY_FILE
 from pipeline.teacher.train import read_log
+from pipeline.errors import PipelineError
 
 RUN_COLUMNS = ("variant", "schedule", "ent_coef", "seed", "timesteps", "wall_time_s", "peak_return",
                "final_return", "final_value_loss", "final_learning_rate", "hardest_level_success", "mean_success")
@@ -17,7 +18,7 @@ COMPARED = ("peak_return", "final_return", "final_value_loss", "hardest_level_su
 """Columns summarized as mean and spread over seeds."""
 
 
-class AblationError(ValueError):
+class AblationError(PipelineError, ValueError):
     """An ablation folder that is missing or incomplete."""
 
 
@@ -94,7 +95,3 @@ def curve_table(curve: pd.DataFrame) -> pd.DataFrame:
          "min_return": curve.min(axis=1).to_numpy(), "max_return": curve.max(axis=1).to_numpy()}
     )
 
-
-def mean_and_spread(values: np.ndarray) -> tuple[float, float]:
-    values = np.asarray(values, dtype=float)
-    return float(values.mean()), float(values.std(ddof=1)) if len(values) > 1 else 0.0

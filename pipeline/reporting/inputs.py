@@ -3,6 +3,16 @@
 import json
 from pathlib import Path
 
+import pandas as pd
+
+from pipeline.errors import PipelineError
+from pipeline.params import LEVEL_NAMES
+
+
+class ReportInputError(PipelineError, ValueError):
+    """A stage output the report needs is missing or unreadable."""
+
+
 
 def read_json(path: Path, required: tuple[str, ...], error: type[ValueError], missing_hint: str) -> dict:
     """The JSON object in `path`; `error` names the file if it is missing, unparsable or lacks a `required` key."""
@@ -17,3 +27,46 @@ def read_json(path: Path, required: tuple[str, ...], error: type[ValueError], mi
     if missing:
         raise error(f"{path}: missing keys {missing}")
     return content
+
+
+EVALUATION_METRICS = ("episodes", "success_rate", "fall_rate", "forward_velocity", "distance", "cost_of_transport",
+                      "contact_fraction", "reward_terms")
+"""What the report reads of every policy and level of the evaluation."""
+TEACHER_METRICS = ("value_l2_error", "value_explained_variance", "mean_observed_return")
+"""What it reads of the teacher's levels in addition."""
+STAGE_HINT = "run the stage that writes it: `dvc repro`"
+
+
+def read_stage_json(path: Path, required: tuple[str, ...]) -> dict:
+    """A stage's JSON output for the report (`ReportInputError` names the file)."""
+    return read_json(path, required, ReportInputError, STAGE_HINT)
+
+
+def read_stage_csv(path: Path, required: tuple[str, ...], empty_ok: bool = False) -> pd.DataFrame:
+    """The table in `path`; with `empty_ok`, an empty file (a stage that logged nothing) is an empty table."""
+    if not Path(path).is_file():
+        raise ReportInputError(f"{path}: missing ({STAGE_HINT})")
+    if empty_ok and Path(path).stat().st_size == 0:
+        return pd.DataFrame()
+    try:
+        table = pd.read_csv(path)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as error:
+        raise ReportInputError(f"{path}: not a readable CSV table ({error})") from None
+    missing = [column for column in required if column not in table.columns]
+    if missing:
+        raise ReportInputError(f"{path}: missing columns {missing}")
+    return table
+
+
+def read_evaluation(path: Path) -> dict:
+    """The evaluate stage's metrics, checked to hold every policy, level and metric the report shows."""
+    evaluation = read_stage_json(path, ("teacher", "student"))
+    for policy in ("teacher", "student"):
+        for level in LEVEL_NAMES:
+            if level not in evaluation[policy]:
+                raise ReportInputError(f"{path}: {policy} lacks level {level!r}")
+            required = EVALUATION_METRICS + (TEACHER_METRICS if policy == "teacher" else ())
+            missing = [key for key in required if key not in evaluation[policy][level]]
+            if missing:
+                raise ReportInputError(f"{path}: {policy}.{level} lacks {missing}")
+    return evaluation

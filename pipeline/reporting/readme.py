@@ -1,9 +1,9 @@
 """`reports/README.md`: what was run, how it went, and whether the seed document's claims hold here.
 
-Every number and figure comes from the stage outputs named in `ReportInputs`; nothing is typed by hand.
+Every number and figure comes from the stage outputs (`pipeline.runs.report.ReportInputs`); nothing is typed
+by hand.
 """
 
-import itertools
 import platform
 from dataclasses import dataclass
 from importlib import metadata
@@ -11,130 +11,54 @@ from pathlib import Path
 
 import pandas as pd
 
-from pipeline.files import atomic_write_text
 from pipeline.params import LEVEL_NAMES, Params
-from pipeline.reporting import ablation, claims, figures
-from pipeline.reporting.inputs import read_json
+from pipeline.reporting import claims
 from pipeline.reporting.stats import one_fall_in_points, rate_with_interval
 from pipeline.reporting.tables import fmt, markdown_table, percent
 
 PACKAGES = ("mujoco", "torch", "stable-baselines3", "gymnasium", "numpy", "dvc", "rerun-sdk", "pydantic", "pandas")
 
 
-class ReportInputError(ValueError):
-    """A stage output the report needs is missing or unreadable."""
-
-
 @dataclass(frozen=True)
-class ReportInputs:
+class ReportData:
+    """Everything the README shows, read and checked by the report stage (`pipeline.runs.report`)."""
+
+    params: Params
+    teacher_metrics: dict
+    student_metrics: dict
+    rollouts: dict
+    evaluation: dict
+    evaluation_run: dict
+    runs: pd.DataFrame
+    """One row per ablation run."""
+    summary: pd.DataFrame
+    """One row per ablation cell."""
+    verdicts: list[claims.Verdict]
     terrain_previews: Path
-    teacher_log: Path
-    teacher_metrics: Path
-    rollouts_manifest: Path
-    student_log: Path
-    student_metrics: Path
-    student_finetune_log: Path
-    """Per-iteration log of the PPO fine-tuning; an empty file when it was off."""
-    evaluation_metrics: Path
-    evaluation_run: Path
-    ablation: Path
+    figures: dict[str, str]
+    """Figure name -> link relative to the README."""
 
 
-@dataclass(frozen=True)
-class ReportOutputs:
-    readme: Path
-    figures: Path
-    ablation_tables: Path
-    """runs.csv, summary.csv and curves/<schedule>-ent<c2>.csv (DVC plots)."""
-
-
-EVALUATION_METRICS = ("episodes", "success_rate", "fall_rate", "forward_velocity", "distance", "cost_of_transport",
-                      "contact_fraction", "reward_terms")
-TEACHER_METRICS = ("value_l2_error", "value_explained_variance", "mean_observed_return")
-
-
-def _json(path: Path, required: tuple[str, ...]) -> dict:
-    return read_json(path, required, ReportInputError, "run the stage that writes it: `dvc repro`")
-
-
-def _csv(path: Path, required: tuple[str, ...], empty_ok: bool = False) -> pd.DataFrame:
-    """The table in `path`; with `empty_ok`, an empty file (a stage that logged nothing) is an empty table."""
-    if not Path(path).is_file():
-        raise ReportInputError(f"{path}: missing (run the stage that writes it: `dvc repro`)")
-    if empty_ok and Path(path).stat().st_size == 0:
-        return pd.DataFrame()
-    try:
-        table = pd.read_csv(path)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as error:
-        raise ReportInputError(f"{path}: not a readable CSV table ({error})") from None
-    missing = [column for column in required if column not in table.columns]
-    if missing:
-        raise ReportInputError(f"{path}: missing columns {missing}")
-    return table
+def render_readme(data: ReportData, base: Path) -> str:
+    """The README's text; `base` is the folder it is written to (links are relative to it)."""
+    params, link = data.params, data.figures
+    sections = [
+        _header(data.verdicts),
+        _what_was_run(params, data.teacher_metrics, data.rollouts, data.student_metrics, data.evaluation_run, data.runs),
+        _terrain_section(data.terrain_previews, base),
+        _teacher_section(data.teacher_metrics, link["teacher"]),
+        _comparison_section(data.evaluation, link["comparison"]),
+        _student_section(data.student_metrics, link["student"]),
+        _ablation_section(params, data.summary, link["ablation_curves"], link["ablation_bars"]),
+        _claims_section(data.verdicts),
+        _recordings_section(data.evaluation_run),
+        _reproduce_section(),
+    ]
+    return "\n".join(sections)
 
 
 def _minutes(seconds: float | None) -> str:
     return "–" if seconds is None else f"{seconds / 60:.1f} min"
-
-
-def build_report(params: Params, inputs: ReportInputs, outputs: ReportOutputs) -> Path:
-    """Write the figures, the ablation tables and the README; return the README's path."""
-    teacher_log = _csv(inputs.teacher_log, ("timesteps", "mean_return", "forward_velocity", "fall_rate"))
-    student_log = _csv(inputs.student_log, ("train_action_mse",))
-    finetune_log = _csv(inputs.student_finetune_log, ("timesteps", "fall_rate", "distance", "episodes"), empty_ok=True)
-    teacher_metrics = _json(inputs.teacher_metrics, ("timesteps", "training_wall_time_s", "levels"))
-    student_metrics = _json(inputs.student_metrics, ("dagger_rounds", "imu", "samples", "finetune_timesteps", "finetune_kept_timesteps", "finetune_candidates"))
-    rollouts = _json(inputs.rollouts_manifest, ("samples",))
-    evaluation = _json(inputs.evaluation_metrics, ("teacher", "student"))
-    evaluation_run = _json(inputs.evaluation_run, ("episodes", "seed"))
-    for policy in ("teacher", "student"):
-        for level in LEVEL_NAMES:
-            if level not in evaluation[policy]:
-                raise ReportInputError(f"{inputs.evaluation_metrics}: {policy} lacks level {level!r}")
-            required = EVALUATION_METRICS + (TEACHER_METRICS if policy == "teacher" else ())
-            missing = [key for key in required if key not in evaluation[policy][level]]
-            if missing:
-                raise ReportInputError(f"{inputs.evaluation_metrics}: {policy}.{level} lacks {missing}")
-    expected = list(itertools.product(params.ablate.schedules, params.ablate.ent_coefs, params.ablate.seeds))
-    runs = ablation.load_runs(inputs.ablation, expected)
-    summary = ablation.summarize_runs(runs)
-    curves = ablation.training_curves(runs)
-    _write_ablation_tables(outputs.ablation_tables, runs, summary, curves)
-
-    base = outputs.readme.parent
-    figure_paths = {
-        "teacher": figures.teacher_training(teacher_log, outputs.figures / "teacher_training.png"),
-        "student": figures.student_training(student_log, finetune_log, outputs.figures / "student_training.png"),
-        "comparison": figures.teacher_vs_student(evaluation, outputs.figures / "teacher_vs_student.png"),
-        "ablation_curves": figures.ablation_curves(curves, outputs.figures / "ablation_curves.png"),
-        "ablation_bars": figures.ablation_bars(summary, outputs.figures / "ablation_bars.png"),
-    }
-    link = {name: path.relative_to(base).as_posix() if path.is_relative_to(base) else path.as_posix()
-            for name, path in figure_paths.items()}
-    verdicts = [claims.adaptive_beats_fixed(runs), claims.entropy_gives_robust_gaits(runs),
-                claims.student_near_teacher(evaluation)]
-    sections = [
-        _header(verdicts),
-        _what_was_run(params, teacher_metrics, rollouts, student_metrics, evaluation_run, runs),
-        _terrain_section(inputs.terrain_previews, base),
-        _teacher_section(teacher_metrics, link["teacher"]),
-        _comparison_section(evaluation, link["comparison"]),
-        _student_section(student_metrics, link["student"]),
-        _ablation_section(params, summary, link["ablation_curves"], link["ablation_bars"]),
-        _claims_section(verdicts),
-        _recordings_section(evaluation_run),
-        _reproduce_section(),
-    ]
-    atomic_write_text(outputs.readme, "\n".join(sections))
-    return outputs.readme
-
-
-def _write_ablation_tables(folder: Path, runs, summary, curves) -> None:
-    atomic_write_text(folder / "runs.csv", runs.to_csv(index=False))
-    atomic_write_text(folder / "summary.csv", summary.to_csv(index=False))
-    for (schedule, ent_coef), curve in curves.items():
-        table = ablation.curve_table(curve)
-        atomic_write_text(folder / "curves" / ablation.curve_file_name(schedule, ent_coef), table.to_csv(index=False))
 
 
 def _header(verdicts: list[claims.Verdict]) -> str:

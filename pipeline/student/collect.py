@@ -7,9 +7,10 @@ import numpy as np
 from pipeline.env.observations import ObservationLayout
 from pipeline.env.vec_env import Go2VecEnv
 from pipeline.evaluation.episodes import pinned_env_params
-from pipeline.evaluation.policies import Policy
+from pipeline.evaluation.episodes import Policy
 from pipeline.params import LEVEL_NAMES
 from pipeline.params.env import EnvParams
+from pipeline.seeds import derive
 from pipeline.student.dataset import Rollouts
 from pipeline.terrain.store import TerrainSet
 
@@ -78,7 +79,7 @@ def collect_all_levels(
     parts = []
     for index, level in enumerate(LEVEL_NAMES):
         driver = driver_factory() if driver_factory is not None else None
-        parts.append(collect(env_params, terrains, level, robots[level], steps, seed + 1000 * index, teacher, driver))
+        parts.append(collect(env_params, terrains, level, robots[level], steps, derive(seed, "collection.level", index), teacher, driver))
     return Rollouts.concatenate(parts)
 
 

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.files import atomic_path, atomic_write_text, sha256_of
+from pipeline.errors import PipelineError
 
 SCHEMA_VERSION = 1
 MANIFEST_FILE = "manifest.json"
@@ -32,7 +33,7 @@ FIELDS = {
 }
 
 
-class DatasetError(ValueError):
+class DatasetError(PipelineError, ValueError):
     """A rollouts folder that is missing, truncated, corrupted or does not match what the reader expects."""
 
 

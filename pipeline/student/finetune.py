@@ -17,7 +17,7 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 from torch import nn
 
-from pipeline.evaluation.policies import TeacherPolicy
+from pipeline.teacher.policy import TeacherPolicy
 from pipeline.params import LEVEL_NAMES
 from pipeline.params.env import EnvParams
 from pipeline.params.student import FinetuneParams

@@ -19,10 +19,6 @@ from pipeline.student.network import StudentNetwork
 from pipeline.student.train import StudentDriver
 from pipeline.terrain.store import TerrainSet
 
-SELECTION_SEED = 50_000
-"""Seed of the selection episodes (level k: this + k), apart from the seeds of every evaluation."""
-
-
 def evaluate_student_levels(
     network: StudentNetwork, features: np.ndarray, history: int, proprio_slice: slice, env_params: EnvParams,
     terrains: TerrainSet, episodes: int, seed: int,

@@ -109,11 +109,12 @@ class Dataset:
                 torch.as_tensor(np.concatenate(privileged)))
 
 
-def build_network(params: StudentParams, bc_data: Rollouts, features: np.ndarray) -> StudentNetwork:
-    """A fresh student whose input normalization comes from the behaviour-cloning data."""
+def build_network(params: StudentParams, bc_data: Rollouts, features: np.ndarray, seed: int) -> StudentNetwork:
+    """A fresh student (initial weights from `seed`) whose input normalization comes from the behaviour-cloning
+    data."""
     proprio = bc_data.proprio[..., features].reshape(-1, len(features))
     mean, std = proprio.mean(0), proprio.std(0) + 1e-3
-    torch.manual_seed(params.seed)
+    torch.manual_seed(seed)
     return StudentNetwork(
         len(features), params.history_steps, params.encoder, params.encoder_channels, params.head_hidden,
         bc_data.privileged.shape[-1], torch.as_tensor(mean), torch.as_tensor(std),
@@ -123,11 +124,11 @@ def build_network(params: StudentParams, bc_data: Rollouts, features: np.ndarray
 class StudentTrainer:
     """Adam on the MSE to the teacher's actions (+ aux_weight x MSE to the standardized privileged obs)."""
 
-    def __init__(self, network: StudentNetwork, params: StudentParams, privileged_stats) -> None:
+    def __init__(self, network: StudentNetwork, params: StudentParams, privileged_stats, seed: int) -> None:
         self.network, self.params = network, params
         self.optimizer = torch.optim.Adam(network.parameters(), lr=params.learning_rate)
         self.privileged_mean, self.privileged_std = (torch.as_tensor(s) for s in privileged_stats)
-        self.generator = np.random.default_rng(params.seed)
+        self.generator = np.random.default_rng(seed)  # the order of the batches
         self.rows: list[dict] = []
         self.start = time.perf_counter()
 

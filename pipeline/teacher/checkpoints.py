@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from pipeline.files import atomic_write_text
+from pipeline.errors import PipelineError
 
 STATE_FILE = "state.json"
 MODEL_FILE = "model.zip"
@@ -22,7 +23,7 @@ NORMALIZER_FILE = "vecnormalize.pkl"
 LOG_FILE = "log.csv"
 
 
-class CheckpointError(RuntimeError):
+class CheckpointError(PipelineError, RuntimeError):
     """A checkpoint folder whose state file cannot be read."""
 
 

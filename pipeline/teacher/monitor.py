@@ -10,6 +10,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from tqdm import tqdm
 
 from pipeline.params import LEVEL_NAMES
+from pipeline.errors import PipelineError
 
 EPISODE_WINDOW = 100
 """Episode statistics in the log are means over the last this many finished episodes (as SB3 logs them)."""
@@ -25,7 +26,7 @@ TRAIN_METRICS = {
 """Log column: SB3 logger key of what PPO's last update measured."""
 
 
-class TrainingDivergedError(RuntimeError):
+class TrainingDivergedError(PipelineError, RuntimeError):
     """NaN or inf appeared in training; the message says where."""
 
 

@@ -11,7 +11,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.buffers import RolloutBuffer
 from stable_baselines3.common.vec_env import VecEnv
 
-from pipeline.params.teacher import TeacherParams
+from pipeline.params.teacher import TeacherParams, minibatch_problem
 from pipeline.teacher.schedules import KLAdaptiveLR, fixed, gaussian_kl, linear
 
 ACTIVATIONS = {"elu": torch.nn.ELU, "tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}
@@ -71,14 +71,13 @@ class AdaptivePPO(PPO):
             group["lr"] = lr
 
 
-def make_ppo(env: VecEnv, params: TeacherParams, verbose: int = 0) -> AdaptivePPO:
+def make_ppo(env: VecEnv, params: TeacherParams, seed: int, verbose: int = 0) -> AdaptivePPO:
     """PPO on `env` with the teacher's hyperparameters, networks and learning-rate schedule."""
     ppo = params.ppo
+    problem = minibatch_problem(env.num_envs, "the number of robots", ppo)
+    if problem:
+        raise ValueError(problem)
     rollout = env.num_envs * ppo.n_steps
-    if rollout % ppo.num_minibatches:
-        raise ValueError(
-            f"teacher.ppo.num_minibatches ({ppo.num_minibatches}) must divide num_envs x n_steps ({rollout})"
-        )
     kl_schedule = None
     if ppo.schedule == "fixed":
         learning_rate = fixed(ppo.learning_rate)
@@ -106,7 +105,7 @@ def make_ppo(env: VecEnv, params: TeacherParams, verbose: int = 0) -> AdaptivePP
             "activation_fn": ACTIVATIONS[params.policy.activation],
             "log_std_init": ppo.initial_log_std,
         },
-        seed=params.seed,
+        seed=seed,
         device="cpu",
         verbose=verbose,
     )

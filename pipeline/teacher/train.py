@@ -15,6 +15,7 @@ from pipeline.env.vec_env import Go2VecEnv
 from pipeline.files import atomic_path, atomic_write_text
 from pipeline.hashing import config_hash
 from pipeline.params import Params
+from pipeline.seeds import seed_for
 from pipeline.teacher.checkpoints import MODEL_FILE, NORMALIZER_FILE, Checkpoint, CheckpointStore
 from pipeline.teacher.monitor import TrainingMonitor
 from pipeline.teacher.ppo import AdaptivePPO, make_ppo
@@ -81,7 +82,8 @@ def train_teacher(params: Params, terrain_dir: Path, outputs: TeacherOutputs, sh
     settings = params.teacher
     digest = teacher_config_hash(params, terrains.metadata)
     store = CheckpointStore(outputs.checkpoint_dir, digest)
-    env = Go2VecEnv(teacher_env_params(params), terrains, seed=settings.seed)
+    seed = seed_for(params, "teacher.training")
+    env = Go2VecEnv(teacher_env_params(params), terrains, seed=seed)
     resumed: Checkpoint | None = store.latest()
     if resumed is not None:
         normalizer = VecNormalize.load(str(resumed.normalizer), env)
@@ -90,7 +92,7 @@ def train_teacher(params: Params, terrain_dir: Path, outputs: TeacherOutputs, sh
         print(f"teacher: resuming from {resumed.folder} at {resumed.timesteps} steps")
     else:
         normalizer = VecNormalize(env, norm_obs=True, norm_reward=True, clip_obs=OBSERVATION_CLIP, gamma=settings.ppo.gamma)
-        model = make_ppo(normalizer, settings)
+        model = make_ppo(normalizer, settings, seed)
         rows = []
     offset = rows[-1]["wall_time"] if rows else 0.0
 

@@ -18,13 +18,14 @@ from pipeline.files import atomic_path, atomic_write_text, sha256_of
 from pipeline.params import LEVEL_NAMES, TerrainParams
 from pipeline.terrain.generate import spawn_x
 from pipeline.terrain.heightfield import Heightfield
+from pipeline.errors import PipelineError
 
 SCHEMA_VERSION = 1
 METADATA_FILE = "terrain.json"
 SPLITS = ("train", "eval")
 
 
-class TerrainFileError(ValueError):
+class TerrainFileError(PipelineError, ValueError):
     """A terrain folder that is missing, corrupted, or does not match what the reader expects."""
 
 

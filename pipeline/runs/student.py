@@ -1,8 +1,7 @@
-"""The work of the `rollouts` and `student` stages."""
+"""The work of the `student` stage: behaviour cloning, DAgger, PPO fine-tuning, export, comparison."""
 
 import json
 import time
-import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -13,24 +12,21 @@ from stable_baselines3.common.callbacks import CallbackList
 from pipeline.env.observations import ObservationLayout
 from pipeline.env.vec_env import Go2VecEnv
 from pipeline.evaluation.episodes import evaluate_levels
-from pipeline.evaluation.policies import TeacherPolicy
-from pipeline.files import atomic_path, atomic_write_text, sha256_of
-from pipeline.hashing import config_hash
+from pipeline.seeds import seed_for
+from pipeline.student.export import export_student
+from pipeline.teacher.policy import TeacherPolicy, teacher_model_hash
+from pipeline.files import atomic_write_text
 from pipeline.params import LEVEL_NAMES, Params
 from pipeline.student.collect import collect_all_levels, proprio_features, robots_per_level
-from pipeline.student.dataset import DatasetError, Rollouts, load_rollouts, save_rollouts
+from pipeline.student.dataset import DatasetError, Rollouts, load_rollouts
 from pipeline.student.finetune import (
     FinetuneMonitor, StudentViewEnv, copy_policy_into_head, finetune, finetune_env_params, make_finetune_ppo,
 )
 from pipeline.student.network import StudentNetwork
-from pipeline.student.selection import SELECTION_SEED, CandidateSelector, compare_with_teacher, evaluate_student_levels
+from pipeline.student.selection import CandidateSelector, compare_with_teacher, evaluate_student_levels
 from pipeline.student.train import Dataset, StudentDriver, StudentTrainer, build_network
-from pipeline.teacher.checkpoints import MODEL_FILE
 from pipeline.teacher.train import write_log
 from pipeline.terrain.store import load_terrains
-
-EVAL_SEED = 20_000
-
 
 def print_phase(row: dict, visited: Rollouts | None = None) -> None:
     """One progress line after behaviour cloning and after each DAgger round."""
@@ -43,32 +39,6 @@ def print_phase(row: dict, visited: Rollouts | None = None) -> None:
     print(line, flush=True)
 
 
-def teacher_model_hash(teacher_dir: Path) -> str:
-    return sha256_of(Path(teacher_dir) / MODEL_FILE)[:16]
-
-
-def run_rollouts(params: Params, teacher_dir: Path, terrain_dir: Path, out: Path) -> dict:
-    """Record the teacher on every level of the training terrains; return the manifest."""
-    torch.set_num_threads(1)
-    started = time.time()
-    settings = params.rollouts
-    env_params = params.env
-    teacher = TeacherPolicy(teacher_dir, deterministic=settings.deterministic)
-    rollouts = collect_all_levels(
-        env_params, load_terrains(terrain_dir, "train"), robots_per_level(settings.num_envs, {}), settings.steps_per_level,
-        settings.seed, teacher,
-    )
-    metadata = {
-        "observation_layout": ObservationLayout(env_params.observation).as_dict(),
-        "params_hash": config_hash(env=env_params, rollouts=settings),
-        "teacher_model_hash": teacher_model_hash(teacher_dir),
-        "samples": rollouts.num_samples,
-        "fall_rate_per_step": float(rollouts.terminated.mean()),
-        "wall_time_s": round(time.time() - started, 1),
-    }
-    return save_rollouts(out, rollouts, metadata)
-
-
 @dataclass(frozen=True)
 class StudentOutputs:
     model_dir: Path
@@ -77,20 +47,6 @@ class StudentOutputs:
     metrics: Path
     finetune_csv: Path
     """One row per PPO iteration of the fine-tuning (empty when `student.finetune.timesteps` is 0)."""
-
-
-def export_student(network: StudentNetwork, history: int, input_dim: int, folder: Path, config: dict) -> None:
-    """Weights with their configuration, and a TorchScript module that runs without this package."""
-    folder.mkdir(parents=True, exist_ok=True)
-    with atomic_path(folder / "student.pt") as temporary:
-        torch.save({"state_dict": network.state_dict(), "config": config}, temporary)
-    with warnings.catch_warnings():  # the GRU's shape checks are traced as constants; the test checks batches
-        warnings.simplefilter("ignore", torch.jit.TracerWarning)
-        scripted = torch.jit.trace(network.eval(), torch.zeros(2, history, input_dim))
-    with atomic_path(folder / "student_script.pt") as temporary:
-        scripted.save(str(temporary))
-    stats = {"mean": network.mean.tolist(), "std": network.std.tolist(), "history_steps": history}
-    atomic_write_text(folder / "normalization.json", json.dumps(stats) + "\n")
 
 
 @dataclass(frozen=True)
@@ -111,18 +67,21 @@ def run_finetune(params: Params, network: StudentNetwork, features: np.ndarray, 
     settings = params.student.finetune
     if settings.timesteps == 0:
         return FinetuneResult([], [], 0, 0)
-    seed, history, proprio_slice = params.student.seed, params.student.history_steps, layout.group_slice("proprio")
-    env = Go2VecEnv(finetune_env_params(params.env), terrains, seed=seed + 104_729)
+    history, proprio_slice = params.student.history_steps, layout.group_slice("proprio")
+    env = Go2VecEnv(finetune_env_params(params.env), terrains, seed=seed_for(params, "student.finetune_env"))
     view = StudentViewEnv(env, network, features, proprio_slice, history, teacher)
-    model = make_finetune_ppo(view, network, teacher, settings, params.teacher.ppo, seed)
+    model = make_finetune_ppo(view, network, teacher, settings, params.teacher.ppo,
+                              seed_for(params, "student.training"))
     monitor = FinetuneMonitor(view)
     selector = None
     if settings.select_every:
+        selection_seed = seed_for(params, "student.selection")
+
         def evaluate(candidate: StudentNetwork) -> dict[str, dict]:
             return evaluate_student_levels(candidate, features, history, proprio_slice, params.env, terrains,
-                                           settings.select_episodes, SELECTION_SEED)
+                                           settings.select_episodes, selection_seed)
 
-        reference = evaluate_levels(teacher, params.env, terrains, settings.select_episodes, SELECTION_SEED)
+        reference = evaluate_levels(teacher, params.env, terrains, settings.select_episodes, selection_seed)
         selector = CandidateSelector(network, evaluate, reference, settings.select_every,
                                      min_distance_ratio=settings.select_min_distance_ratio,
                                      max_fall_rate_gap=settings.select_max_fall_rate_gap)
@@ -139,7 +98,7 @@ def run_finetune(params: Params, network: StudentNetwork, features: np.ndarray, 
     return FinetuneResult(monitor.rows, selector.rows, trained, kept)
 
 
-def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_dir: Path, outputs: StudentOutputs) -> dict:
+def run(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_dir: Path, outputs: StudentOutputs) -> dict:
     """Behaviour cloning, DAgger, PPO fine-tuning with candidate selection, export, and the per-level
     comparison with the teacher."""
     torch.set_num_threads(1)
@@ -155,9 +114,10 @@ def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_d
         )
     teacher = TeacherPolicy(teacher_dir, deterministic=True)
     features = proprio_features(layout, settings.imu)
-    network = build_network(settings, bc_data, features)
+    network = build_network(settings, bc_data, features, seed_for(params, "student.training"))
     privileged = bc_data.privileged.reshape(-1, bc_data.privileged.shape[-1])
-    trainer = StudentTrainer(network, settings, (privileged.mean(0), privileged.std(0) + 1e-3))
+    trainer = StudentTrainer(network, settings, (privileged.mean(0), privileged.std(0) + 1e-3),
+                             seed_for(params, "student.training"))
     dataset = Dataset(features=features)
     dataset.add(bc_data)
     trainer.fit(dataset, settings.bc_epochs, "bc")
@@ -172,7 +132,7 @@ def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_d
     for round_index in range(1, settings.dagger_rounds + 1):
         visited = collect_all_levels(
             env_params, train_terrains, dagger_robots, settings.dagger_steps_per_level,
-            settings.seed + 7919 * round_index, teacher, driver_factory=driver,
+            seed_for(params, "student.dagger", round_index), teacher, driver_factory=driver,
         )
         dataset.add(visited)
         trainer.fit(dataset, settings.dagger_epochs, f"dagger_{round_index}")
@@ -184,11 +144,11 @@ def run_student(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_d
     write_log(outputs.log_csv, trainer.rows)
     write_log(outputs.finetune_csv, tuned.log)
     eval_terrains = load_terrains(terrain_dir, "eval")
-    episodes = params.teacher.eval_episodes
+    episodes, seed = params.teacher.eval_episodes, seed_for(params, "student.evaluation")
     results = {
-        "teacher": evaluate_levels(teacher, env_params, eval_terrains, episodes, EVAL_SEED),
+        "teacher": evaluate_levels(teacher, env_params, eval_terrains, episodes, seed),
         "student": evaluate_student_levels(
-            network, features, settings.history_steps, proprio_slice, env_params, eval_terrains, episodes, EVAL_SEED
+            network, features, settings.history_steps, proprio_slice, env_params, eval_terrains, episodes, seed
         ),
     }
     metrics = {"levels": results, "student_vs_teacher": compare_with_teacher(results["student"], results["teacher"]), "dagger_rounds": settings.dagger_rounds,

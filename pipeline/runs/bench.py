@@ -4,9 +4,11 @@ All figures come from one run on the same task and settings (robots, threads, te
 are meaningful on a noisy machine; absolute numbers are not comparable across machines or runs.
 """
 
+import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import torch
@@ -16,9 +18,11 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
 from pipeline.env.core import LocomotionCore
 from pipeline.env.gym_env import Go2TerrainEnv
 from pipeline.env.vec_env import Go2VecEnv
+from pipeline.files import atomic_write_text
 from pipeline.params import Params
+from pipeline.seeds import seed_for
 from pipeline.teacher.ppo import make_ppo
-from pipeline.terrain.store import TerrainSet
+from pipeline.terrain.store import TerrainSet, generate_terrain_set
 
 DESCRIPTIONS = {
     "ceiling": "physics ceiling: bare mj_step substeps on the same data copies and threads",
@@ -101,7 +105,7 @@ class _IterationClock(BaseCallback):
 def ppo_rate(env: VecEnv, params: Params, seconds: float) -> float:
     """Environment steps per second of PPO (collection + update), over whole iterations after the first."""
     clock = _IterationClock(seconds)
-    model = make_ppo(env, params.teacher)
+    model = make_ppo(env, params.teacher, seed_for(params, "teacher.training"))
     model.learn(total_timesteps=10**12, callback=clock)
     (t0, n0), (t1, n1) = clock.marks[1], clock.marks[-1]
     return (n1 - n0) / (t1 - t0)
@@ -117,7 +121,7 @@ def gym_env_factory(params: Params, terrains: TerrainSet, index: int) -> Callabl
     return make
 
 
-def run_bench(params: Params, terrains: TerrainSet, settings: BenchSettings, log=print) -> dict[str, float]:
+def measure(params: Params, terrains: TerrainSet, settings: BenchSettings, log=print) -> dict[str, float]:
     """Every figure of DESCRIPTIONS, in control steps per second."""
     torch.set_num_threads(1)
     env_params = params.env.model_copy(update={"num_envs": settings.num_envs, "num_threads": settings.num_threads})
@@ -161,3 +165,13 @@ def format_table(results: dict[str, float], settings: BenchSettings) -> str:
         bar = RATIOS[name][2]
         lines.append(f"| {name} | {value:.2f} | >= {bar:g} {'(met)' if value >= bar else '(NOT met)'} |")
     return "\n".join(lines)
+
+
+def run(params: Params, settings: BenchSettings, json_path: Path | None = None, log=print) -> str:
+    """Measure every figure on the training terrains of `params` (generated in memory), write them with their
+    ratios and settings to `json_path` (if given) and return the table."""
+    results = measure(params, generate_terrain_set(params.terrain, "train"), settings, log=log)
+    if json_path is not None:
+        payload = {**results, "ratios": ratios(results), "settings": settings.__dict__}
+        atomic_write_text(json_path, json.dumps(payload, indent=2) + "\n")
+    return format_table(results, settings)

@@ -1,27 +1,18 @@
-"""One variant of the teacher ablation (stage `ablate`): train at the reduced budget, evaluate, summarize.
+"""Variants of the teacher for the ablation: their names, their params, and their training summaries.
 
 A variant is the default teacher with its learning rate schedule, entropy coefficient and seed replaced and
 `ablate.total_timesteps` steps. Its summary carries what the report compares: peak and final return (means
-over `SMOOTHING` PPO iterations, so one lucky batch does not count as a peak), the value loss at the end,
-and the evaluation per level.
+over `SMOOTHING` PPO iterations, so one lucky batch does not count as a peak) and the value loss at the end.
 """
-
-import json
-from pathlib import Path
 
 import numpy as np
 
-from pipeline.evaluation.episodes import evaluate_levels
-from pipeline.evaluation.policies import TeacherPolicy
-from pipeline.files import atomic_write_text
-from pipeline.params import LEVEL_NAMES, Params, validate_params
-from pipeline.teacher.train import TeacherOutputs, read_log, train_teacher
-from pipeline.terrain.store import load_terrains
+from pipeline.params import Params, validate_params
 
 SMOOTHING = 10
 """PPO iterations averaged for peak and final return and final value loss."""
-EVAL_SEED = 40_000
 SUMMARY_FILE = "metrics.json"
+"""A variant's summary, in its output folder."""
 
 
 def variant_name(schedule: str, ent_coef: float, seed: int) -> str:
@@ -58,33 +49,3 @@ def summarize_training(rows: list[dict]) -> dict[str, float]:
         "final_learning_rate": float(rows[-1]["learning_rate"]),
         "final_fall_rate": float(rows[-1]["fall_rate"]),
     }
-
-
-def run_variant(
-    params: Params, schedule: str, ent_coef: float, seed: int, terrain_dir: Path, out: Path, checkpoints: Path
-) -> dict:
-    """Train and evaluate one variant; write `out/model`, `out/training.csv` and `out/metrics.json`."""
-    variant = variant_params(params, schedule, ent_coef, seed)
-    out = Path(out)
-    manifest = train_teacher(
-        variant, terrain_dir, TeacherOutputs(out / "model", checkpoints, out / "training.csv"), show_progress=False
-    )
-    levels = evaluate_levels(
-        TeacherPolicy(out / "model"), variant.env, load_terrains(terrain_dir, "eval"), params.ablate.eval_episodes,
-        seed=EVAL_SEED,
-    )
-    summary = {
-        "variant": variant_name(schedule, ent_coef, seed),
-        "schedule": schedule,
-        "ent_coef": ent_coef,
-        "seed": seed,
-        "timesteps": manifest["timesteps"],
-        "wall_time_s": manifest["wall_time_s"],
-        **summarize_training(read_log(out / "training.csv")),
-        "hardest_level": LEVEL_NAMES[-1],
-        "hardest_level_success": levels[LEVEL_NAMES[-1]]["success_rate"],
-        "mean_success": float(np.mean([levels[level]["success_rate"] for level in LEVEL_NAMES])),
-        "levels": levels,
-    }
-    atomic_write_text(out / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
-    return summary

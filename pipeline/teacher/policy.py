@@ -1,18 +1,15 @@
-"""Trained policies as plain functions from raw observations to actions."""
+"""The trained teacher as a plain function from raw observations to actions (and its critic)."""
 
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import torch
 from stable_baselines3.common.vec_env import VecNormalize
 
+from pipeline.errors import MissingInputError
+from pipeline.files import sha256_of
 from pipeline.teacher.checkpoints import MODEL_FILE, NORMALIZER_FILE
 from pipeline.teacher.ppo import AdaptivePPO
-
-Policy = Callable[[np.ndarray], np.ndarray]
-"""(N, D) raw observations -> (N, 12) actions."""
-
 
 class TeacherPolicy:
     """The teacher's network behind its saved observation normalization."""
@@ -21,7 +18,7 @@ class TeacherPolicy:
         model_dir = Path(model_dir)
         for name in (MODEL_FILE, NORMALIZER_FILE):
             if not (model_dir / name).is_file():
-                raise FileNotFoundError(f"{model_dir / name}: teacher file missing (run `quadrl teacher` first)")
+                raise MissingInputError(f"{model_dir / name}: teacher file missing (run `quadrl teacher` first)")
         self.model = AdaptivePPO.load(model_dir / MODEL_FILE, device="cpu")
         self.normalizer = VecNormalize.load(str(model_dir / NORMALIZER_FILE), _ShapeOnlyEnv(self.model))
         self.normalizer.training = False
@@ -45,18 +42,9 @@ class TeacherPolicy:
         return np.asarray(self.normalizer.normalize_reward(np.asarray(reward, dtype=np.float64)))
 
 
-def load_student_policy(model_dir: Path, proprio_slice: slice) -> "StudentEnvPolicy":
-    """The exported student (TorchScript file + its feature list and history length) as an env policy."""
-    from pipeline.student.train import StudentDriver
-
-    model_dir = Path(model_dir)
-    for name in ("student.pt", "student_script.pt"):
-        if not (model_dir / name).is_file():
-            raise FileNotFoundError(f"{model_dir / name}: student file missing (run `quadrl student` first)")
-    config = torch.load(model_dir / "student.pt", map_location="cpu", weights_only=True)["config"]
-    network = torch.jit.load(str(model_dir / "student_script.pt"), map_location="cpu")
-    features = np.asarray(config["features"], dtype=np.intp)
-    return StudentDriver(network, features, int(config["history_steps"]), proprio_slice).policy()
+def teacher_model_hash(teacher_dir: Path) -> str:
+    """Short hash of the teacher's model file (what its rollouts and students are tied to)."""
+    return sha256_of(Path(teacher_dir) / MODEL_FILE)[:16]
 
 
 class _ShapeOnlyEnv:

@@ -10,7 +10,8 @@ import torch
 
 from pipeline.env.observations import ObservationLayout
 from pipeline.evaluation.metrics import level_metrics, value_errors
-from pipeline.evaluation.policies import TeacherPolicy, load_student_policy
+from pipeline.student.export import load_student_policy
+from pipeline.teacher.policy import TeacherPolicy
 from pipeline.evaluation.trace import EpisodeTrace, collect_traces
 from pipeline.files import atomic_write_text
 from pipeline.params import LEVEL_NAMES, Params
@@ -76,7 +77,7 @@ def recording_path(folder: Path, policy: str, level: str) -> Path:
     return Path(folder) / f"{policy}_{level}.rrd"
 
 
-def run_evaluation(params: Params, teacher_dir: Path, student_dir: Path, terrain_dir: Path, outputs: EvaluateOutputs) -> dict:
+def run(params: Params, teacher_dir: Path, student_dir: Path, terrain_dir: Path, outputs: EvaluateOutputs) -> dict:
     """Evaluate both policies on every level; write metrics, tables and (optionally) recordings."""
     torch.set_num_threads(1)  # beside the simulation threads on small machines (see pipeline/teacher/train.py)
     started = time.time()

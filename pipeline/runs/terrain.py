@@ -1,4 +1,4 @@
-"""The terrain stage's work: generate both splits, store them, draw previews, record meshes."""
+"""The work of the `terrain` stage: generate both splits, store them, draw previews, record meshes."""
 
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,7 +26,7 @@ class TerrainOutputs:
     """Rerun recording of every level of both splits as meshes."""
 
 
-def build_terrains(params: TerrainParams, outputs: TerrainOutputs) -> dict:
+def run(params: TerrainParams, outputs: TerrainOutputs) -> dict:
     """Generate, store, preview and record the curriculum; return the stored metadata."""
     splits = {"train": generate_terrains(params, params.seed), "eval": generate_terrains(params, params.eval_seed)}
     metadata = save_terrains(outputs.data_dir, params, splits)

@@ -1,0 +1,45 @@
+"""The work of the `ablate` stage: train one teacher variant at the reduced budget, evaluate, summarize."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.evaluation.episodes import evaluate_levels
+from pipeline.files import atomic_write_text
+from pipeline.params import LEVEL_NAMES, Params
+from pipeline.seeds import seed_for
+from pipeline.teacher.policy import TeacherPolicy
+from pipeline.teacher.train import TeacherOutputs, read_log, train_teacher
+from pipeline.teacher.variants import SUMMARY_FILE, summarize_training, variant_name, variant_params
+from pipeline.terrain.store import load_terrains
+
+
+def run(
+    params: Params, schedule: str, ent_coef: float, seed: int, terrain_dir: Path, out: Path, checkpoints: Path
+) -> dict:
+    """Train and evaluate one variant; write `out/model`, `out/training.csv` and `out/metrics.json`."""
+    variant = variant_params(params, schedule, ent_coef, seed)
+    out = Path(out)
+    manifest = train_teacher(
+        variant, terrain_dir, TeacherOutputs(out / "model", checkpoints, out / "training.csv"), show_progress=False
+    )
+    levels = evaluate_levels(
+        TeacherPolicy(out / "model"), variant.env, load_terrains(terrain_dir, "eval"), params.ablate.eval_episodes,
+        seed=seed_for(params, "ablate.evaluation"),
+    )
+    summary = {
+        "variant": variant_name(schedule, ent_coef, seed),
+        "schedule": schedule,
+        "ent_coef": ent_coef,
+        "seed": seed,
+        "timesteps": manifest["timesteps"],
+        "wall_time_s": manifest["wall_time_s"],
+        **summarize_training(read_log(out / "training.csv")),
+        "hardest_level": LEVEL_NAMES[-1],
+        "hardest_level_success": levels[LEVEL_NAMES[-1]]["success_rate"],
+        "mean_success": float(np.mean([levels[level]["success_rate"] for level in LEVEL_NAMES])),
+        "levels": levels,
+    }
+    atomic_write_text(out / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
+    return summary

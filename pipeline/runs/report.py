@@ -1,0 +1,79 @@
+"""The work of the `report` stage: read every stage's outputs, write the figures, the ablation tables and
+`reports/README.md`."""
+
+import itertools
+from dataclasses import dataclass
+from pathlib import Path
+
+from pipeline.files import atomic_write_text
+from pipeline.params import Params
+from pipeline.reporting import ablation, claims, figures
+from pipeline.reporting.inputs import read_evaluation, read_stage_csv, read_stage_json
+from pipeline.reporting.readme import ReportData, render_readme
+
+
+@dataclass(frozen=True)
+class ReportInputs:
+    terrain_previews: Path
+    teacher_log: Path
+    teacher_metrics: Path
+    rollouts_manifest: Path
+    student_log: Path
+    student_metrics: Path
+    student_finetune_log: Path
+    """Per-iteration log of the PPO fine-tuning; an empty file when it was off."""
+    evaluation_metrics: Path
+    evaluation_run: Path
+    ablation: Path
+
+
+@dataclass(frozen=True)
+class ReportOutputs:
+    readme: Path
+    figures: Path
+    ablation_tables: Path
+    """runs.csv, summary.csv and curves/<schedule>-ent<c2>.csv (DVC plots)."""
+
+
+def run(params: Params, inputs: ReportInputs, outputs: ReportOutputs) -> Path:
+    """Write the figures, the ablation tables and the README; return the README's path."""
+    teacher_log = read_stage_csv(inputs.teacher_log, ("timesteps", "mean_return", "forward_velocity", "fall_rate"))
+    student_log = read_stage_csv(inputs.student_log, ("train_action_mse",))
+    finetune_log = read_stage_csv(inputs.student_finetune_log, ("timesteps", "fall_rate", "distance", "episodes"),
+                                  empty_ok=True)
+    teacher_metrics = read_stage_json(inputs.teacher_metrics, ("timesteps", "training_wall_time_s", "levels"))
+    student_metrics = read_stage_json(inputs.student_metrics, (
+        "dagger_rounds", "imu", "samples", "finetune_timesteps", "finetune_kept_timesteps", "finetune_candidates"))
+    rollouts = read_stage_json(inputs.rollouts_manifest, ("samples",))
+    evaluation = read_evaluation(inputs.evaluation_metrics)
+    evaluation_run = read_stage_json(inputs.evaluation_run, ("episodes", "seed"))
+    expected = list(itertools.product(params.ablate.schedules, params.ablate.ent_coefs, params.ablate.seeds))
+    runs = ablation.load_runs(inputs.ablation, expected)
+    summary = ablation.summarize_runs(runs)
+    curves = ablation.training_curves(runs)
+    _write_ablation_tables(outputs.ablation_tables, runs, summary, curves)
+
+    base = outputs.readme.parent
+    figure_paths = {
+        "teacher": figures.teacher_training(teacher_log, outputs.figures / "teacher_training.png"),
+        "student": figures.student_training(student_log, finetune_log, outputs.figures / "student_training.png"),
+        "comparison": figures.teacher_vs_student(evaluation, outputs.figures / "teacher_vs_student.png"),
+        "ablation_curves": figures.ablation_curves(curves, outputs.figures / "ablation_curves.png"),
+        "ablation_bars": figures.ablation_bars(summary, outputs.figures / "ablation_bars.png"),
+    }
+    links = {name: path.relative_to(base).as_posix() if path.is_relative_to(base) else path.as_posix()
+             for name, path in figure_paths.items()}
+    verdicts = [claims.adaptive_beats_fixed(runs), claims.entropy_gives_robust_gaits(runs),
+                claims.student_near_teacher(evaluation)]
+    data = ReportData(params, teacher_metrics, student_metrics, rollouts, evaluation, evaluation_run, runs, summary,
+                      verdicts, inputs.terrain_previews, links)
+    atomic_write_text(outputs.readme, render_readme(data, base))
+    return outputs.readme
+
+
+def _write_ablation_tables(folder: Path, runs, summary, curves) -> None:
+    atomic_write_text(folder / "runs.csv", runs.to_csv(index=False))
+    atomic_write_text(folder / "summary.csv", summary.to_csv(index=False))
+    for (schedule, ent_coef), curve in curves.items():
+        table = ablation.curve_table(curve)
+        atomic_write_text(folder / "curves" / ablation.curve_file_name(schedule, ent_coef), table.to_csv(index=False))
