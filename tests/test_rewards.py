@@ -21,7 +21,7 @@ from pipeline.env.rewards import (
     joint_velocity,
     leg_spread,
 )
-from pipeline.params.env import REWARD_SETS, ActionParams, RandomizationParams, RewardParams
+from pipeline.params.env import REWARD_SETS, REWARD_TERM_NAMES, ActionParams, RandomizationParams, RewardParams
 
 N = 2
 
@@ -301,3 +301,19 @@ def test_straight_course_terms():
     np.testing.assert_allclose(TERMS["lateral_velocity"].function(s, RewardParams()), s.base_lin_vel[:, 1] ** 2)
     np.testing.assert_allclose(TERMS["heading"].function(s, RewardParams()), [0.01, 0.16])
     assert TERMS["yaw_rate"].kind == TERMS["lateral_velocity"].kind == TERMS["heading"].kind == "penalty"
+
+
+def test_action_rate_is_the_squared_change_of_the_action_and_a_penalty():
+    """legged_gym's action-rate term: sum over joints of (a_t - a_{t-1})^2, subtracted when weighted."""
+    inputs = make_inputs()
+    expected = np.sum((inputs.action - inputs.previous_action) ** 2, axis=1)
+    np.testing.assert_allclose(TERMS["action_rate"].function(inputs, RewardParams()), expected)
+    assert TERMS["action_rate"].sign == -1
+    still = make_inputs(previous_action=make_inputs().action)
+    np.testing.assert_array_equal(TERMS["action_rate"].function(still, RewardParams()), np.zeros(N))
+    total, terms = RewardFunction(RewardParams(set="seed000", weights={"action_rate": 0.5}))(inputs)
+    np.testing.assert_allclose(terms["action_rate"], -0.5 * expected)
+
+
+def test_params_declare_exactly_the_registered_terms():
+    assert tuple(TERMS) == REWARD_TERM_NAMES
