@@ -78,3 +78,61 @@ def test_every_field_is_documented():
                 walk(annotation, f"{prefix}{name}.")
 
     walk(Params, "")
+
+
+NAN, INF = float("nan"), float("inf")
+
+
+@pytest.mark.parametrize(
+    ("raw", "expected"),
+    [
+        # non-finite floats: every range check is false for NaN, so they are refused by type
+        ({"env": {"reward": {"weights": {"alive": NAN}}}}, r"env\.reward\.weights\.alive: Input should be a finite number"),
+        ({"env": {"randomization": {"motor_strength": [0.9, INF]}}}, r"motor_strength\.1: Input should be a finite"),
+        ({"env": {"randomization": {"added_base_mass": [-0.5, NAN]}}}, r"added_base_mass\.1: Input should be a finite"),
+        ({"ablate": {"ent_coefs": [NAN]}}, r"ablate\.ent_coefs\.0: Input should be a finite"),
+        ({"teacher": {"ppo": {"ent_coef": INF}}}, r"teacher\.ppo\.ent_coef: Input should be a finite"),
+        # values with no physical sense
+        ({"env": {"termination": {"episode_length_s": 0.001}}}, r"episode_length_s \(0\.001 s\) must last at least 2"),
+        ({"env": {"control_dt": 100}}, r"env\.control_dt: Input should be less than or equal to 0\.1"),
+        ({"env": {"randomization": {"added_base_mass": [-100, -100]}}}, r"added_base_mass must lie in \[-3, 10\]"),
+        ({"env": {"randomization": {"motor_strength": [1e30, 1e30]}}}, r"motor_strength must lie in \(0, 2\]"),
+        ({"env": {"randomization": {"friction": [0.0, 1.0]}}}, r"friction must lie in \(0, 3\]"),
+        ({"student": {"history_steps": 600}}, r"student\.history_steps \(600\) must not exceed rollouts\.steps_per_level"),
+        ({"env": {"num_envs": True}}, r"env\.num_envs: expected a number, got a boolean"),
+        ({"env": {"reward": {"weights": {"alive": True}}}}, r"env\.reward\.weights: expected a number, got a boolean"),
+        # rules that used to fail only later, in a stage
+        ({"env": {"observation": {"groups": ["privileged"]}}}, r"env\.observation\.groups .* must include 'proprio'"),
+        ({"env": {"reward": {"weights": {"forward_velocity": 0, "body_motion": 0, "joint_velocity": 0,
+                                         "joint_torque": 0}}}}, r"every reward term has weight 0"),
+    ],
+)
+def test_non_finite_and_absurd_values_are_refused_by_key(raw, expected):
+    with pytest.raises(ParamsError, match=expected):
+        validate_params(raw)
+
+
+def test_booleans_stay_booleans():
+    params = validate_params({"env": {"randomization": {"enabled": False}}, "student": {"imu": False}})
+    assert params.env.randomization.enabled is False and params.student.imu is False
+
+
+def test_a_section_written_twice_is_named(tmp_path: Path):
+    path = tmp_path / "params.yaml"
+    path.write_text("env:\n  num_envs: 4\nteacher:\n  seed: 1\nenv:\n  num_envs: 8\n")
+    with pytest.raises(ParamsError, match=r"params\.yaml: not valid YAML: key 'env' is written twice \(lines 1 and 5\)"):
+        load_params(path)
+
+
+def test_a_key_written_twice_inside_a_section_is_named(tmp_path: Path):
+    path = tmp_path / "params.yaml"
+    path.write_text("env:\n  num_envs: 4\n  num_envs: 8\n")
+    with pytest.raises(ParamsError, match=r"key 'num_envs' is written twice"):
+        load_params(path)
+
+
+def test_a_file_that_is_not_utf8_is_named(tmp_path: Path):
+    path = tmp_path / "params.yaml"
+    path.write_bytes(b"env:\n  num_envs: 4 \xff\n")
+    with pytest.raises(ParamsError, match=r"params\.yaml: not UTF-8 text \(byte 19"):
+        load_params(path)

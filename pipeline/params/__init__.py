@@ -57,6 +57,13 @@ class Params(StrictModel):
         problem = minibatch_problem(robots, robots_key, self.teacher.ppo)
         if problem:
             raise ValueError(problem)
+        if "proprio" not in self.env.observation.groups:
+            raise ValueError(f"env.observation.groups ({list(self.env.observation.groups)}) must include 'proprio': the "
+                             "rollouts and the student read it")
+        history, steps = self.student.history_steps, self.rollouts.steps_per_level
+        if history > steps:
+            raise ValueError(f"student.history_steps ({history}) must not exceed rollouts.steps_per_level ({steps}): "
+                             "no recorded stream would fill one history window")
         return self
 
 
@@ -89,13 +96,36 @@ def validate_params(raw: object, source: str = "<params>") -> Params:
         raise ParamsError(f"{source}: invalid parameters:\n  " + "\n  ".join(lines)) from None
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """YAML's safe loader, refusing a key written twice in one mapping (YAML would keep the last silently)."""
+
+
+def _unique_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
+    seen: dict[object, int] = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"key {key!r} is written twice (lines {seen[key]} and {key_node.start_mark.line + 1})",
+                key_node.start_mark)
+        seen[key] = key_node.start_mark.line + 1
+    return loader.construct_mapping(node, deep=deep)
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _unique_mapping)
+
+
 def load_params(path: Path | str = "params.yaml") -> Params:
     """Read and validate a params file. Missing sections and keys take the model defaults."""
     path = Path(path)
     if not path.is_file():
         raise ParamsError(f"{path}: parameter file not found")
     try:
-        raw = yaml.safe_load(path.read_text())
+        text = path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise ParamsError(f"{path}: not UTF-8 text (byte {error.start}: {error.reason})") from None
+    try:
+        raw = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader subclass)
     except yaml.YAMLError as error:
         raise ParamsError(f"{path}: not valid YAML: {error}") from None
     return validate_params(raw, str(path))

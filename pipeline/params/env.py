@@ -123,6 +123,9 @@ class RewardParams(StrictModel):
             raise ValueError(
                 f"weights must be >= 0 (a term's sign is part of its definition), got {negative}"
             )
+        if not any(weight > 0 for weight in self.resolved_weights().values()):
+            raise ValueError(f"every reward term has weight 0 (set {self.set!r} with weights {dict(self.weights)}): "
+                             "the robot would learn nothing")
         return self
 
     def resolved_weights(self) -> dict[str, float]:
@@ -174,33 +177,44 @@ class CurriculumParams(StrictModel):
         return self
 
 
+RANDOMIZATION_BOUNDS = {"friction": (0.0, 3.0, False), "added_base_mass": (-3.0, 10.0, True),
+                        "motor_strength": (0.0, 2.0, False)}
+"""Physically sensible limits of each randomized range: (lowest, highest, whether lowest itself is allowed)."""
+
+
 class RandomizationParams(StrictModel):
     """Domain randomization, drawn per robot at every reset. Set `enabled: false` for the exact model."""
 
     enabled: bool = True
     """Master switch; false = nominal physics and no pushes (initial joint noise still applies)."""
     friction: tuple[float, float] = (0.6, 1.2)
-    """Ground sliding friction range."""
+    """Ground sliding friction range (each end in (0, 3])."""
     added_base_mass: tuple[float, float] = (-0.5, 1.5)
-    """Mass added to the base, kg."""
+    """Mass added to the base, kg (each end in [-3, 10]: the base weighs about 6.9 kg and carries up to about
+    10 kg)."""
     motor_strength: tuple[float, float] = (0.9, 1.1)
-    """Factor on every joint's torque (and its limit)."""
+    """Factor on every joint's torque (and its limit), each end in (0, 2]."""
     push_interval_s: float = Field(8.0, gt=0.0)
     """Seconds between pushes."""
-    push_velocity: float = Field(0.4, ge=0.0)
+    push_velocity: float = Field(0.4, ge=0.0, le=3.0)
     """Largest horizontal velocity change of a push, m/s (0 disables pushes)."""
     initial_joint_noise: float = Field(0.1, ge=0.0)
     """Uniform noise on the initial joint angles around the home pose, rad."""
 
     @model_validator(mode="after")
     def _ranges(self) -> Self:
-        for name in ("friction", "added_base_mass", "motor_strength"):
+        for name, (lowest, highest, closed_low) in RANDOMIZATION_BOUNDS.items():
             low, high = getattr(self, name)
             if low > high:
                 raise ValueError(f"{name} range must be (low, high) with low <= high, got ({low}, {high})")
-        if self.friction[0] <= 0 or self.motor_strength[0] <= 0:
-            raise ValueError("friction and motor_strength must stay > 0")
+            if low < lowest or (low == lowest and not closed_low) or high > highest:
+                bracket = "[" if closed_low else "("
+                raise ValueError(f"{name} must lie in {bracket}{lowest:g}, {highest:g}], got ({low:g}, {high:g})")
         return self
+
+
+MIN_EPISODE_STEPS = 2
+"""The shortest episode, in control steps: below it an episode ends before the first action has an effect."""
 
 
 class EnvParams(StrictModel):
@@ -210,8 +224,8 @@ class EnvParams(StrictModel):
     """Robots simulated together."""
     num_threads: int = Field(2, ge=1, le=64)
     """Threads that step the MuJoCo simulations (results do not depend on it)."""
-    control_dt: float = Field(0.02, gt=0.0)
-    """Policy period, s (50 Hz)."""
+    control_dt: float = Field(0.02, gt=0.0, le=0.1)
+    """Policy period, s (50 Hz; at most 0.1 s)."""
     physics_dt: float = Field(0.005, ge=0.001, le=0.01)
     """MuJoCo time step, s; must divide control_dt."""
     action: ActionParams = ActionParams()
@@ -232,6 +246,11 @@ class EnvParams(StrictModel):
         ratio = self.control_dt / self.physics_dt
         if abs(ratio - round(ratio)) > 1e-6:
             raise ValueError(f"physics_dt ({self.physics_dt}) must divide control_dt ({self.control_dt})")
+        if self.episode_steps < MIN_EPISODE_STEPS:
+            raise ValueError(
+                f"termination.episode_length_s ({self.termination.episode_length_s} s) must last at least "
+                f"{MIN_EPISODE_STEPS} control steps of control_dt ({self.control_dt} s)"
+            )
         return self
 
     @property
