@@ -69,6 +69,7 @@ stages:
       - pipeline/seeds.py
       - pipeline/teacher/__init__.py
       - pipeline/teacher/checkpoints.py
+      - pipeline/teacher/guard.py
       - pipeline/teacher/monitor.py
       - pipeline/teacher/policy.py
       - pipeline/teacher/ppo.py
@@ -134,6 +135,8 @@ stages:
       - pipeline/student/dataset.py
       - pipeline/teacher/__init__.py
       - pipeline/teacher/checkpoints.py
+      - pipeline/teacher/guard.py
+      - pipeline/teacher/monitor.py
       - pipeline/teacher/policy.py
       - pipeline/teacher/ppo.py
       - pipeline/teacher/schedules.py
@@ -194,6 +197,7 @@ stages:
       - pipeline/student/train.py
       - pipeline/teacher/__init__.py
       - pipeline/teacher/checkpoints.py
+      - pipeline/teacher/guard.py
       - pipeline/teacher/monitor.py
       - pipeline/teacher/policy.py
       - pipeline/teacher/ppo.py
@@ -269,6 +273,8 @@ stages:
       - pipeline/student/train.py
       - pipeline/teacher/__init__.py
       - pipeline/teacher/checkpoints.py
+      - pipeline/teacher/guard.py
+      - pipeline/teacher/monitor.py
       - pipeline/teacher/policy.py
       - pipeline/teacher/ppo.py
       - pipeline/teacher/schedules.py
@@ -331,6 +337,7 @@ stages:
       - pipeline/seeds.py
       - pipeline/teacher/__init__.py
       - pipeline/teacher/checkpoints.py
+      - pipeline/teacher/guard.py
       - pipeline/teacher/monitor.py
       - pipeline/teacher/policy.py
       - pipeline/teacher/ppo.py
@@ -404,6 +411,7 @@ stages:
       - pipeline/seeds.py
       - pipeline/teacher/__init__.py
       - pipeline/teacher/checkpoints.py
+      - pipeline/teacher/guard.py
       - pipeline/teacher/monitor.py
       - pipeline/teacher/ppo.py
       - pipeline/teacher/schedules.py

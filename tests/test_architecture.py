@@ -20,7 +20,8 @@ LAYERS = (
     ("terrain",),
     ("seeds",),
     ("params", "robot"),
-    ("errors", "files", "hashing"),
+    ("files", "hashing"),
+    ("errors",),
 )
 """Floors of `pipeline`, top to bottom (the README's layout section). A module may import its own package
 and any package on a lower floor; packages on one floor are independent of each other."""

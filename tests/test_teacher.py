@@ -115,16 +115,42 @@ def test_tiny_training_writes_outputs_and_resumes(tiny_terrain: Path, tmp_path: 
         assert column in rows[-1]
     assert math.isfinite(rows[-1]["mean_return"]) and rows[-1]["timesteps"] == manifest["timesteps"]
     state = json.loads((tmp_path / "checkpoints" / "state.json").read_text())
-    assert state["timesteps"] >= 192
+    assert state["finished"] and not [p for p in (tmp_path / "checkpoints").iterdir() if p.is_dir()]
+    first_weights = (tmp_path / "model" / "model.zip").read_bytes()
 
-    longer = validate_params({**TINY_TEACHER, "teacher": {**TINY_TEACHER["teacher"], "total_timesteps": 384}})
-    # A changed configuration (total steps differ) must not resume.
-    manifest = train_teacher(longer, tiny_terrain, _outputs(tmp_path), show_progress=False)
-    assert manifest["resumed_from"] is None
-    # The same configuration resumes from its last checkpoint and continues the log.
-    again = train_teacher(longer, tiny_terrain, _outputs(tmp_path), show_progress=False)
-    assert again["resumed_from"] is not None and "resuming from" in capsys.readouterr().out
-    assert read_log(tmp_path / "training.csv")[0]["iteration"] == 1
+    # A finished training is never resumed: the same configuration again (`dvc repro -f`) starts from
+    # scratch, and gives the same bytes.
+    again = train_teacher(params, tiny_terrain, _outputs(tmp_path), show_progress=False)
+    assert again["resumed_from"] is None and "resuming" not in capsys.readouterr().out
+    assert (tmp_path / "model" / "model.zip").read_bytes() == first_weights
+
+
+def test_a_killed_training_resumes_and_says_so(tiny_terrain: Path, tmp_path: Path, capsys, monkeypatch):
+    params = validate_params(TINY_TEACHER)
+    real_save = CheckpointStore.save
+
+    def save_then_die(self, *args, **kwargs):
+        real_save(self, *args, **kwargs)
+        raise KeyboardInterrupt  # killed right after its first checkpoint
+
+    monkeypatch.setattr(CheckpointStore, "save", save_then_die)
+    with pytest.raises(KeyboardInterrupt):
+        train_teacher(params, tiny_terrain, _outputs(tmp_path), show_progress=False)
+    monkeypatch.setattr(CheckpointStore, "save", real_save)
+    resumed = train_teacher(params, tiny_terrain, _outputs(tmp_path), show_progress=False)
+    assert resumed["resumed_from"] is not None and "resuming from" in capsys.readouterr().out
+    assert resumed["timesteps"] >= 256
+    rows = read_log(tmp_path / "training.csv")
+    assert [row["iteration"] for row in rows] == list(range(1, len(rows) + 1)), "no gap or repeat in the log"
+
+
+def test_a_second_training_into_the_same_folders_is_refused(tiny_terrain: Path, tmp_path: Path):
+    from pipeline.files import OutputLockedError, exclusive_lock
+    from pipeline.teacher.train import LOCK_FILE
+
+    with exclusive_lock(tmp_path / "checkpoints" / LOCK_FILE, "the first run"):
+        with pytest.raises(OutputLockedError, match=r"teacher checkpoint folder .*checkpoints is in use by process \d+"):
+            train_teacher(validate_params(TINY_TEACHER), tiny_terrain, _outputs(tmp_path), show_progress=False)
 
 
 def test_adaptive_schedule_moves_the_optimizer_rate(tiny_terrain: Path, tmp_path: Path):
@@ -135,6 +161,14 @@ def test_adaptive_schedule_moves_the_optimizer_rate(tiny_terrain: Path, tmp_path
 
 
 @pytest.mark.parametrize("state", ["{not json", '{"timesteps": 5}', '{"folder": "x", "config_hash": "abc", "timesteps": "many"}'])
+def test_a_checkpoint_state_that_is_a_folder_is_refused(tmp_path: Path):
+    from pipeline.teacher.checkpoints import CheckpointError
+
+    (tmp_path / "state.json").mkdir()
+    with pytest.raises(CheckpointError, match=r"state.json: not a file"):
+        CheckpointStore(tmp_path, "abc").latest()
+
+
 def test_a_damaged_checkpoint_state_is_refused_not_overwritten(tmp_path: Path, state: str):
     from pipeline.teacher.checkpoints import CheckpointError
 

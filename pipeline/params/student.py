@@ -70,7 +70,7 @@ class StudentParams(StrictModel):
     """Channels of the temporal convolutions / hidden size of the GRU."""
     head_hidden: tuple[int, ...] = (256, 128)
     """Hidden widths of the MLP head that outputs the action."""
-    learning_rate: float = Field(1e-3, gt=0.0)
+    learning_rate: float = Field(1e-3, gt=0.0, le=1.0)
     """Adam learning rate."""
     batch_size: int = Field(512, ge=1)
     """Minibatch size."""

@@ -35,7 +35,7 @@ class PPOParams(StrictModel):
     """Minibatches per epoch (minibatch size = num_envs x n_steps / this)."""
     max_grad_norm: float = Field(1.0, gt=0.0)
     """Gradient clipping norm."""
-    initial_log_std: float = Field(-0.5, le=1.0)
+    initial_log_std: float = Field(-0.5, ge=-10.0, le=1.0)
     """Initial log standard deviation of the Gaussian policy."""
 
 

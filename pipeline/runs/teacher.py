@@ -20,6 +20,7 @@ def run(params: Params, terrain_dir: Path, outputs: TeacherOutputs, metrics: Pat
         TeacherPolicy(outputs.model_dir), params.env, load_terrains(terrain_dir, "eval"),
         params.teacher.eval_episodes, seed=seed_for(params, "teacher.evaluation"),
     )
-    results = {"training_wall_time_s": manifest["wall_time_s"], "timesteps": manifest["timesteps"], "levels": levels}
+    results = {"training_wall_time_s": manifest["wall_time_s"], "timesteps": manifest["timesteps"],
+               "resumed_from": manifest["resumed_from"], "levels": levels}
     atomic_write_text(metrics, json.dumps(results, indent=2) + "\n")
     return results

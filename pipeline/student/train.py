@@ -13,6 +13,8 @@ from pipeline.params.student import StudentParams
 from pipeline.student.dataset import Rollouts
 from pipeline.student.history import HistoryBuffer, history_windows
 from pipeline.student.network import StudentNetwork
+from pipeline.teacher.guard import attach_update_guard
+from pipeline.teacher.monitor import TrainingDivergedError
 
 VALIDATION_EVERY = 10
 """Every this-th robot stream is held out for validation."""
@@ -127,6 +129,7 @@ class StudentTrainer:
     def __init__(self, network: StudentNetwork, params: StudentParams, privileged_stats, seed: int) -> None:
         self.network, self.params = network, params
         self.optimizer = torch.optim.Adam(network.parameters(), lr=params.learning_rate)
+        attach_update_guard(network, self.optimizer, "the student's imitation training")
         self.privileged_mean, self.privileged_std = (torch.as_tensor(s) for s in privileged_stats)
         self.generator = np.random.default_rng(seed)  # the order of the batches
         self.rows: list[dict] = []
@@ -154,6 +157,10 @@ class StudentTrainer:
             for start in range(0, len(order), size):
                 action_loss, aux_loss = self._losses(dataset, train_rows[order[start:start + size]])
                 loss = action_loss + self.params.aux_weight * aux_loss
+                if not torch.isfinite(loss):
+                    raise TrainingDivergedError(
+                        f"student training diverged in {phase}, epoch {epoch}: the loss is {loss.item()} (action "
+                        f"{action_loss.item()}, auxiliary {aux_loss.item()}); lower student.learning_rate")
                 self.optimizer.zero_grad()
                 loss.backward()
                 self.optimizer.step()

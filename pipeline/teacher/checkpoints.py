@@ -5,7 +5,9 @@ Layout of the checkpoint folder (declared `persist: true` in dvc.yaml so a kille
   step_<timesteps>/       model.zip, vecnormalize.pkl, log.csv (the training log up to that point)
 
 A checkpoint folder is written under a temporary name and renamed when complete; state.json is replaced
-atomically afterwards. A checkpoint whose hash differs from the current configuration is never resumed.
+atomically afterwards. A checkpoint whose hash differs from the current configuration is never resumed, and
+neither is a finished training: `finish()` removes the checkpoints and marks the state finished, so a forced
+or repeated run starts from scratch and only a run that was killed resumes.
 """
 
 import json
@@ -55,12 +57,16 @@ class CheckpointStore:
     def latest(self) -> Checkpoint | None:
         """The newest complete checkpoint of this configuration, or None (other configurations are ignored)."""
         path = self.root / STATE_FILE
+        if path.exists() and not path.is_file():
+            raise CheckpointError(f"{path}: not a file; delete {self.root} to train from scratch")
         if not path.is_file():
             return None
         try:
             state = json.loads(path.read_text())
+            if state.get("finished") is True:
+                return None
             folder, digest, timesteps = self.root / state["folder"], state["config_hash"], int(state["timesteps"])
-        except (json.JSONDecodeError, KeyError, TypeError, ValueError) as error:
+        except (json.JSONDecodeError, KeyError, TypeError, ValueError, AttributeError, OSError) as error:
             # state.json is replaced atomically, so this is outside damage: refuse rather than train over it
             raise CheckpointError(
                 f"{path}: unreadable checkpoint state ({type(error).__name__}: {error}); delete {self.root} "
@@ -87,7 +93,14 @@ class CheckpointStore:
         self._remove_all_but(name)
         return Checkpoint(final, timesteps, state)
 
-    def _remove_all_but(self, keep: str) -> None:
+    def finish(self, timesteps: int) -> None:
+        """The training finished: drop its checkpoints, so that no later run resumes it."""
+        self.root.mkdir(parents=True, exist_ok=True)
+        state = {"config_hash": self.config_hash, "timesteps": timesteps, "folder": None, "finished": True}
+        atomic_write_text(self.root / STATE_FILE, json.dumps(state, indent=2) + "\n")
+        self._remove_all_but(None)
+
+    def _remove_all_but(self, keep: str | None) -> None:
         for child in self.root.iterdir():
             if child.is_dir() and child.name != keep:
                 shutil.rmtree(child, ignore_errors=True)

@@ -12,6 +12,8 @@ from stable_baselines3.common.buffers import RolloutBuffer
 from stable_baselines3.common.vec_env import VecEnv
 
 from pipeline.params.teacher import TeacherParams, minibatch_problem
+from pipeline.teacher.guard import attach_update_guard
+from pipeline.teacher.monitor import TrainingDivergedError
 from pipeline.teacher.schedules import KLAdaptiveLR, fixed, gaussian_kl, linear
 
 ACTIVATIONS = {"elu": torch.nn.ELU, "tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}
@@ -44,10 +46,17 @@ class AdaptivePPO(PPO):
         super()._setup_model()
         if getattr(self, "kl_schedule", None) is not None:
             self.policy.optimizer.register_step_pre_hook(self._adapt_learning_rate)
+        attach_update_guard(self.policy, self.policy.optimizer, "the PPO update")
 
     def train(self) -> None:
         self._old_distribution = None
-        super().train()
+        try:
+            super().train()
+        except ValueError as error:  # torch.distributions refuses a non-finite mean or a zero std
+            if "Expected parameter" not in str(error):
+                raise
+            raise TrainingDivergedError(f"training diverged in the PPO update at {self.num_timesteps} steps: the "
+                                        f"policy's action distribution became invalid ({error})") from None
         if self.kl_schedule is not None:
             self.logger.record("train/adaptive_kl", self.last_kl)
             self.logger.record("train/learning_rate", self.kl_schedule.lr)

@@ -12,7 +12,7 @@ import torch
 from stable_baselines3.common.vec_env import VecNormalize
 
 from pipeline.env.vec_env import Go2VecEnv
-from pipeline.files import atomic_path, atomic_write_text
+from pipeline.files import atomic_path, atomic_write_text, exclusive_lock
 from pipeline.hashing import config_hash
 from pipeline.params import Params
 from pipeline.seeds import seed_for
@@ -24,6 +24,12 @@ from pipeline.terrain.store import load_terrains
 OBSERVATION_CLIP = 10.0
 """Normalized observations are clipped to +-this."""
 MANIFEST_FILE = "manifest.json"
+NOT_SAVED = ("start_time", "_old_distribution", "ep_info_buffer", "ep_success_buffer")
+"""PPO attributes left out of model.zip: the wall-clock start, the adaptive rule's per-update cache and SB3's
+episode-info buffers (wall times in them). None is needed to load, resume or run the policy, and without
+them the file is a function of params and code alone."""
+LOCK_FILE = ".lock"
+"""In the checkpoint folder: held while a process trains into it."""
 
 
 @dataclass(frozen=True)
@@ -70,13 +76,20 @@ def read_log(path: Path) -> list[dict]:
 
 def _save_model_files(model: AdaptivePPO, normalizer: VecNormalize, folder: Path) -> None:
     with atomic_path(folder / MODEL_FILE) as temporary:  # the temporary name ends in .zip, as SB3 wants
-        model.save(temporary)
+        model.save(temporary, exclude=list(NOT_SAVED))
     with atomic_path(folder / NORMALIZER_FILE) as temporary:
         normalizer.save(temporary)
 
 
 def train_teacher(params: Params, terrain_dir: Path, outputs: TeacherOutputs, show_progress: bool = True) -> dict:
-    """Train (or resume) the teacher; write the model, normalizer, manifest and log. Returns the manifest."""
+    """Train the teacher (resuming a killed run of the same configuration; a finished one is never resumed);
+    write the model, normalizer, manifest and log. Returns the manifest. A second process training into the
+    same checkpoint folder is refused."""
+    with exclusive_lock(Path(outputs.checkpoint_dir) / LOCK_FILE, f"the teacher checkpoint folder {outputs.checkpoint_dir}"):
+        return _train(params, terrain_dir, outputs, show_progress)
+
+
+def _train(params: Params, terrain_dir: Path, outputs: TeacherOutputs, show_progress: bool) -> dict:
     torch.set_num_threads(1)  # two torch threads beside the simulation threads run PPO ~40x slower on 2 cores
     terrains = load_terrains(terrain_dir, "train")
     settings = params.teacher
@@ -124,6 +137,7 @@ def train_teacher(params: Params, terrain_dir: Path, outputs: TeacherOutputs, sh
     outputs.model_dir.mkdir(parents=True, exist_ok=True)
     _save_model_files(model, normalizer, outputs.model_dir)
     write_log(outputs.log_csv, monitor.rows)
+    store.finish(int(model.num_timesteps))
     manifest = {
         "config_hash": digest,
         "timesteps": int(model.num_timesteps),
