@@ -160,7 +160,6 @@ def test_adaptive_schedule_moves_the_optimizer_rate(tiny_terrain: Path, tmp_path
     assert len(rates) > 1 or rates != {5e-4}
 
 
-@pytest.mark.parametrize("state", ["{not json", '{"timesteps": 5}', '{"folder": "x", "config_hash": "abc", "timesteps": "many"}'])
 def test_a_checkpoint_state_that_is_a_folder_is_refused(tmp_path: Path):
     from pipeline.teacher.checkpoints import CheckpointError
 
@@ -169,6 +168,7 @@ def test_a_checkpoint_state_that_is_a_folder_is_refused(tmp_path: Path):
         CheckpointStore(tmp_path, "abc").latest()
 
 
+@pytest.mark.parametrize("state", ["{not json", '{"timesteps": 5}', '{"folder": "x", "config_hash": "abc", "timesteps": "many"}'])
 def test_a_damaged_checkpoint_state_is_refused_not_overwritten(tmp_path: Path, state: str):
     from pipeline.teacher.checkpoints import CheckpointError
 
