@@ -168,6 +168,7 @@ stages:
       - pipeline/env/vec_env.py
       - pipeline/errors.py
       - pipeline/evaluation/__init__.py
+      - pipeline/evaluation/comparison.py
       - pipeline/evaluation/episodes.py
       - pipeline/files.py
       - pipeline/hashing.py
@@ -380,6 +381,8 @@ stages:
       - pipeline/env/terrain_sampling.py
       - pipeline/env/vec_env.py
       - pipeline/errors.py
+      - pipeline/evaluation/__init__.py
+      - pipeline/evaluation/comparison.py
       - pipeline/files.py
       - pipeline/hashing.py
       - pipeline/params/__init__.py

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from env_fixtures import env_params, terrains  # noqa: F401
 
+from pipeline.evaluation.episodes import EpisodeRecorder, run_episodes, summarize
 from pipeline.evaluation.metrics import (
     GRAVITY, discounted_returns, episode_metrics, level_metrics, mechanical_power, value_errors,
 )
@@ -112,18 +113,25 @@ def test_traces_are_deterministic_under_a_seed(terrains):  # noqa: F811
         np.testing.assert_array_equal(a.reward, b.reward)
 
 
+def _crouch_first_robot(obs: np.ndarray) -> np.ndarray:
+    actions = np.zeros((len(obs), 12))
+    actions[0] = np.tile([0.0, 1.0, -1.0], 4)
+    return actions
+
+
+UNEQUAL = {"termination": {"episode_length_s": 1.0, "min_base_height": 0.22}}
+"""Robot 0 of `_crouch_first_robot` falls early, the others run to the time limit."""
+
+
 def test_traces_of_unequal_episodes_keep_each_robots_own_steps_and_values(terrains):  # noqa: F811
     """Robot 0 crouches and falls early; its trace stops there, and every value is that of the state acted in."""
     seen: list[np.ndarray] = []
 
     def crouch_first_robot(obs: np.ndarray) -> np.ndarray:
         seen.append(obs.copy())
-        actions = np.zeros((len(obs), 12))
-        actions[0] = np.tile([0.0, 1.0, -1.0], 4)
-        return actions
+        return _crouch_first_robot(obs)
 
-    params = env_params(termination={"episode_length_s": 1.0, "min_base_height": 0.22})
-    traces = collect_traces(crouch_first_robot, params, terrains, "flat", 3, seed=7,
+    traces = collect_traces(crouch_first_robot, env_params(**UNEQUAL), terrains, "flat", 3, seed=7,
                             value_function=lambda obs: obs[:, 5].astype(float))
     fallen, standing = traces[0], traces[1:]
     assert fallen.fell and fallen.steps < 50 and fallen.bootstrap_value == 0.0
@@ -131,3 +139,56 @@ def test_traces_of_unequal_episodes_keep_each_robots_own_steps_and_values(terrai
     for robot, trace in enumerate(traces):
         np.testing.assert_array_equal(trace.value, [obs[robot, 5] for obs in seen[: trace.steps]])
         assert trace.reward.sum() == pytest.approx(trace.summary["r"], abs=1e-5)
+
+
+def test_the_trace_recorder_keeps_the_plain_loops_summaries(terrains):  # noqa: F811
+    params = env_params(**UNEQUAL)
+    plain = run_episodes(_crouch_first_robot, params, terrains, "flat", 3, seed=7)
+    traces = collect_traces(_crouch_first_robot, params, terrains, "flat", 3, seed=7, value_function=lambda o: o[:, 0])
+    assert [trace.summary for trace in traces] == plain
+    assert [trace.steps for trace in traces] == [summary["l"] for summary in plain]
+
+
+def test_the_loop_calls_each_recorder_hook_as_documented(terrains):  # noqa: F811
+    class Counting(EpisodeRecorder):
+        def __init__(self):
+            self.attached, self.steps, self.ended = 0, 0, []
+
+        def attach(self, env):
+            self.attached += 1
+
+        def before_step(self, obs):
+            self.steps += 1
+
+        def episode_ended(self, index, info):
+            self.ended.append((index, info["episode"]["l"]))
+
+        def results(self, summaries, steps):
+            return list(zip(summaries, steps.tolist(), strict=True))
+
+    recorder = Counting()
+    results = run_episodes(_crouch_first_robot, env_params(**UNEQUAL), terrains, "flat", 3, 7, recorder)
+    assert recorder.attached == 1 and recorder.steps == max(steps for _, steps in results) == 50
+    assert sorted(recorder.ended) == [(robot, steps) for robot, (_, steps) in enumerate(results)]
+    assert all(summary["l"] == steps for summary, steps in results)
+
+
+def test_summarize_means_the_episodes():
+    episodes = [{"distance": 1.0, "fell": True, "l": 10, "forward_velocity": 0.5, "contact_fraction": [1, 0, 0, 1],
+                 "mean_squared_torque": 4.0},
+                {"distance": 3.0, "fell": False, "l": 30, "forward_velocity": 1.5, "contact_fraction": [0, 0, 1, 1],
+                 "mean_squared_torque": 2.0}]
+    assert summarize(episodes) == {"episodes": 2, "forward_velocity": 1.0, "distance": 2.0, "fall_rate": 0.5,
+                                   "success_rate": 0.5, "episode_length": 20.0,
+                                   "contact_fraction": [0.5, 0.0, 0.5, 1.0], "mean_squared_torque": 3.0}
+
+
+def test_level_metrics_of_real_episodes_agree_with_the_summary_of_the_envs_own(terrains):  # noqa: F811
+    """The per-level summary of the traces' metrics and that of the environment's running sums agree (up to
+    rounding: the environment sums step by step)."""
+    traces = collect_traces(_crouch_first_robot, env_params(**UNEQUAL), terrains, "flat", 3, seed=7)
+    metrics, summary = level_metrics(traces, mass=15.0), summarize([trace.summary for trace in traces])
+    for key in ("episodes", "fall_rate", "success_rate", "distance", "forward_velocity", "mean_squared_torque"):
+        assert metrics[key] == pytest.approx(summary[key], rel=1e-9), key
+    assert metrics["contact_fraction"] == pytest.approx(summary["contact_fraction"], abs=1e-4)
+    assert metrics["episode_length_s"] == pytest.approx(summary["episode_length"] * DT)

@@ -1,1 +1,2 @@
-"""Running trained policies on pinned terrain levels and summarizing what they did."""
+"""Running trained policies on pinned terrain levels, summarizing what they did, and comparing the student
+with the teacher."""

@@ -1,4 +1,5 @@
-"""Metrics of evaluation episodes: per episode from a trace, then per level over episodes.
+"""Metrics of evaluation episodes: per episode from a trace, then per level over episodes (on top of
+`pipeline.evaluation.episodes.summarize`, the per-level summary every stage shares).
 
 Energy: mechanical power is sum_j |tau_j * qdot_j| (W); the cost of transport of a level is the total
 mechanical work divided by the sum over its episodes of (mass x g x forward distance), with each episode's
@@ -14,6 +15,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from pipeline.evaluation.episodes import summarize
 from pipeline.evaluation.trace import EpisodeTrace
 
 GRAVITY = 9.81
@@ -38,10 +40,11 @@ def mechanical_power(trace: EpisodeTrace) -> np.ndarray:
 
 
 def episode_metrics(trace: EpisodeTrace) -> dict:
-    """What one episode did (means over its steps; distance from the environment's summary)."""
+    """What one episode did (means over its steps; distance from the environment's summary), under the keys
+    of the environment's episode summary where it has them (`l`: control steps), as `summarize` reads them."""
     return {
         "fell": trace.fell,
-        "steps": trace.steps,
+        "l": trace.steps,
         "distance": float(trace.summary["distance"]),
         "forward_velocity": float(trace.forward_velocity.mean()),
         "reward_per_step": float(trace.reward.mean()),
@@ -74,32 +77,30 @@ def value_errors(
 
 
 def level_metrics(traces: list[EpisodeTrace], mass: float) -> dict:
-    """Means over the episodes of one policy on one level; `mass` is the robot's nominal mass, kg."""
+    """Means over the episodes of one policy on one level: `summarize` of their `episode_metrics` (episode
+    length in seconds here) and what only traces give: reward per step and per term, mechanical power and
+    cost of transport. `mass` is the robot's nominal mass, kg."""
     if not traces:
         raise ValueError("level_metrics needs at least one episode")
     episodes = [episode_metrics(trace) for trace in traces]
-    falls = np.array([e["fell"] for e in episodes], dtype=float)
+    summary = summarize(episodes)
+    control_dt, term_names = traces[0].control_dt, traces[0].term_names
     distances = np.array([max(e["distance"], 0.0) for e in episodes])
     masses = mass + np.array([float(trace.added_mass[0]) if len(trace.added_mass) else 0.0 for trace in traces])
     total_work = sum(e["mechanical_work"] for e in episodes)
     weight_distance = float(np.sum(masses * GRAVITY * distances))
     cost_of_transport = total_work / weight_distance if distances.sum() >= MIN_DISTANCE_FOR_COT else None
-    term_names = traces[0].term_names
-
-    def mean(key: str) -> float:
-        return float(np.mean([e[key] for e in episodes]))
-
     return {
-        "episodes": len(episodes),
-        "success_rate": float(1.0 - falls.mean()),
-        "fall_rate": float(falls.mean()),
-        "forward_velocity": mean("forward_velocity"),
-        "distance": mean("distance"),
-        "episode_length_s": float(np.mean([e["steps"] for e in episodes]) * traces[0].control_dt),
-        "reward_per_step": mean("reward_per_step"),
+        "episodes": summary["episodes"],
+        "success_rate": summary["success_rate"],
+        "fall_rate": summary["fall_rate"],
+        "forward_velocity": summary["forward_velocity"],
+        "distance": summary["distance"],
+        "episode_length_s": summary["episode_length"] * control_dt,
+        "reward_per_step": float(np.mean([e["reward_per_step"] for e in episodes])),
         "reward_terms": {name: float(np.mean([e["reward_terms"][name] for e in episodes])) for name in term_names},
-        "mean_squared_torque": mean("mean_squared_torque"),
-        "mechanical_power": total_work / sum(e["steps"] * traces[0].control_dt for e in episodes),
+        "mean_squared_torque": summary["mean_squared_torque"],
+        "mechanical_power": total_work / sum(e["l"] * control_dt for e in episodes),
         "cost_of_transport": cost_of_transport,
-        "contact_fraction": np.mean([e["contact_fraction"] for e in episodes], axis=0).round(4).tolist(),
+        "contact_fraction": summary["contact_fraction"],
     }

@@ -1,8 +1,8 @@
 """Step-by-step traces of evaluation episodes: what each robot did at every control step.
 
-`collect_traces` runs exactly one episode per robot on a pinned level (like `run_episodes`) and keeps, per
-robot and step, the quantities the metrics and the Rerun recordings need. Robots that finish early keep
-walking (auto-reset) but their later steps are not kept.
+`collect_traces` is `run_episodes` (exactly one episode per robot on a pinned level) with a `TraceRecorder`,
+which keeps, per robot and step, the quantities the metrics and the Rerun recordings need. Robots that
+finish early keep walking (auto-reset) but their later steps are not kept.
 """
 
 from collections.abc import Callable
@@ -13,8 +13,7 @@ import numpy as np
 from pipeline import robot
 from pipeline.env.core import LocomotionCore, StepResult
 from pipeline.env.vec_env import Go2VecEnv
-from pipeline.evaluation.episodes import pinned_env_params
-from pipeline.evaluation.episodes import Policy
+from pipeline.evaluation.episodes import EpisodeRecorder, Policy, run_episodes
 from pipeline.params.env import EnvParams
 from pipeline.terrain.store import TerrainSet
 
@@ -65,13 +64,23 @@ class EpisodeTrace:
         return (np.arange(self.steps) + 1) * self.control_dt
 
 
-class _StepRecorder:
-    """Step observer of a `LocomotionCore`: copies what each robot measured after the step."""
+class TraceRecorder(EpisodeRecorder):
+    """`run_episodes` recorder that keeps every step: a step observer of the environment's core copies what
+    each robot measured after the step, and with a `value_function` the critic's estimate of every state
+    acted in and of the state a time limit cut an episode off in. Its results are `EpisodeTrace`s."""
 
-    def __init__(self) -> None:
+    def __init__(self, value_function: ValueFunction | None = None) -> None:
+        self.value_function = value_function
         self.rows: list[dict[str, np.ndarray]] = []
+        self.values: list[np.ndarray] = []
+        self.bootstrap: dict[int, float] = {}
+        self.core: LocomotionCore | None = None
 
-    def __call__(self, core: LocomotionCore, result: StepResult) -> None:
+    def attach(self, env: Go2VecEnv) -> None:
+        self.core = env.core
+        env.core.step_observers.append(self._copy_step)
+
+    def _copy_step(self, core: LocomotionCore, result: StepResult) -> None:
         m = core.measurements
         self.rows.append(
             {
@@ -89,6 +98,33 @@ class _StepRecorder:
             }
         )
 
+    def before_step(self, obs: np.ndarray) -> None:
+        if self.value_function is not None:
+            self.values.append(np.asarray(self.value_function(obs), dtype=np.float64))
+
+    def episode_ended(self, index: int, info: dict) -> None:
+        if self.value_function is not None and info.get("TimeLimit.truncated", False):
+            self.bootstrap[index] = float(self.value_function(info["terminal_observation"][None])[0])
+
+    def results(self, summaries: list[dict], steps: np.ndarray) -> list[EpisodeTrace]:
+        """One `EpisodeTrace` per robot, cut at the end of its episode."""
+        if self.core is None:
+            raise RuntimeError("TraceRecorder.results before the recorder was attached to an environment")
+        stacked = {name: np.stack([row[name] for row in self.rows]) for name in PER_STEP_FIELDS}
+        values = np.stack(self.values) if self.values else None
+        return [
+            EpisodeTrace(
+                level=self.core.params.curriculum.level,
+                control_dt=self.core.params.control_dt,
+                term_names=list(self.core.reward_function.term_names),
+                summary=summary,
+                value=None if values is None else values[: steps[i], i],
+                bootstrap_value=self.bootstrap.get(i, 0.0),
+                **{name: stacked[name][: steps[i], i] for name in PER_STEP_FIELDS},
+            )
+            for i, summary in enumerate(summaries)
+        ]
+
 
 def collect_traces(
     policy: Policy,
@@ -99,40 +135,6 @@ def collect_traces(
     seed: int,
     value_function: ValueFunction | None = None,
 ) -> list[EpisodeTrace]:
-    """One full episode for each of `episodes` robots on `level`, traced step by step."""
-    env = Go2VecEnv(pinned_env_params(env_params, level, episodes), terrains, seed=seed)
-    recorder = _StepRecorder()
-    env.core.step_observers.append(recorder)
-    env.seed(seed)
-    obs = env.reset()
-    ended_at = np.full(episodes, -1)
-    summaries: list[dict | None] = [None] * episodes
-    bootstrap = np.zeros(episodes)
-    values: list[np.ndarray] = []
-    reset = getattr(policy, "reset", None)
-    step = 0
-    while np.any(ended_at < 0):
-        if value_function is not None:
-            values.append(np.asarray(value_function(obs), dtype=np.float64))
-        obs, _, done, infos = env.step(policy(obs))
-        if reset is not None:
-            reset(np.flatnonzero(done))
-        for i in np.flatnonzero(done & (ended_at < 0)):
-            ended_at[i], summaries[i] = step + 1, infos[i]["episode"]
-            if value_function is not None and infos[i].get("TimeLimit.truncated", False):
-                bootstrap[i] = float(value_function(infos[i]["terminal_observation"][None])[0])
-        step += 1
-    stacked = {name: np.stack([row[name] for row in recorder.rows]) for name in PER_STEP_FIELDS}
-    stacked_values = np.stack(values) if values else None
-    return [
-        EpisodeTrace(
-            level=level,
-            control_dt=env_params.control_dt,
-            term_names=list(env.core.reward_function.term_names),
-            summary=summaries[i],
-            value=None if stacked_values is None else stacked_values[: ended_at[i], i],
-            bootstrap_value=float(bootstrap[i]),
-            **{name: stacked[name][: ended_at[i], i] for name in PER_STEP_FIELDS},
-        )
-        for i in range(episodes)
-    ]
+    """One full episode for each of `episodes` robots on `level`, traced step by step: `run_episodes` with a
+    `TraceRecorder`."""
+    return run_episodes(policy, env_params, terrains, level, episodes, seed, TraceRecorder(value_function))

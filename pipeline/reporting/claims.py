@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pipeline.evaluation.comparison import compare_with_teacher, meets_bar
 from pipeline.params import LEVEL_NAMES
 from pipeline.params.student import STUDENT_BAR_DISTANCE_RATIO, STUDENT_BAR_FALL_RATE_GAP
 from pipeline.reporting.stats import one_fall_in_points
@@ -82,15 +83,14 @@ def student_near_teacher(metrics: dict) -> Verdict:
     claim = (f"The student performs nearly as well as the teacher (per level: distance ≥ "
              f"{STUDENT_BAR_DISTANCE_RATIO:.0%} of the teacher's, fall rate at most "
              f"{STUDENT_BAR_FALL_RATE_GAP * 100:.0f} points higher)")
+    comparison = compare_with_teacher(metrics["student"], metrics["teacher"])
     passed, parts = [], []
     for level in LEVEL_NAMES:
-        teacher, student = metrics["teacher"][level], metrics["student"][level]
-        ratio = student["distance"] / teacher["distance"] if teacher["distance"] > 0 else None
-        gap = student["fall_rate"] - teacher["fall_rate"]
-        ok = ratio is not None and ratio >= STUDENT_BAR_DISTANCE_RATIO and gap <= STUDENT_BAR_FALL_RATE_GAP + 1e-9
+        row = comparison[level]
+        ok = meets_bar(row)
         passed.append(ok)
-        ratio_text = "n/a" if ratio is None else f"{ratio:.2f}"
-        parts.append(f"{level} {ratio_text} / {gap * 100:+.0f} pts{'' if ok else ' (misses)'}")
+        ratio_text = "n/a" if row["distance_ratio"] is None else f"{row['distance_ratio']:.2f}"
+        parts.append(f"{level} {ratio_text} / {row['fall_rate_gap'] * 100:+.0f} pts{'' if ok else ' (misses)'}")
     verdict = "holds" if all(passed) else "does not hold"
     episodes = metrics["teacher"][LEVEL_NAMES[0]].get("episodes")
     resolution = f" {one_fall_in_points(episodes)}" if episodes else ""

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from pipeline.evaluation.comparison import compare_with_teacher
 from pipeline.params import LEVEL_NAMES, Params
 from pipeline.reporting import claims
 from pipeline.reporting.stats import one_fall_in_points, rate_with_interval
@@ -131,16 +132,16 @@ def _teacher_section(teacher_metrics: dict, figure: str) -> str:
 
 
 def _comparison_section(evaluation: dict, figure: str) -> str:
+    comparison = compare_with_teacher(evaluation["student"], evaluation["teacher"])
     rows = []
     for level in LEVEL_NAMES:
-        t, s = evaluation["teacher"][level], evaluation["student"][level]
-        ratio = s["distance"] / t["distance"] if t["distance"] > 0 else None
-        for policy, m in (("teacher", t), ("student", s)):
-            rows.append([level if policy == "teacher" else "", policy, percent(m["success_rate"]),
+        for policy in ("teacher", "student"):
+            m, student = evaluation[policy][level], policy == "student"
+            rows.append([level if not student else "", policy, percent(m["success_rate"]),
                          rate_with_interval(m["fall_rate"], m["episodes"]), m["forward_velocity"],
                          m["distance"], m["cost_of_transport"], m["contact_fraction"],
-                         fmt(ratio) if policy == "student" else "",
-                         f"{(s['fall_rate'] - t['fall_rate']) * 100:+.0f} pts" if policy == "student" else ""])
+                         fmt(comparison[level]["distance_ratio"]) if student else "",
+                         f"{comparison[level]['fall_rate_gap'] * 100:+.0f} pts" if student else ""])
     headers = ["level", "policy", "success", "falls (95 % interval)", "velocity (m/s)", "distance (m)", "CoT",
                "contact FL/FR/RL/RR", "distance ratio", "fall gap"]
     value_rows = [[level, fmt(evaluation["teacher"][level]["value_l2_error"], 4),

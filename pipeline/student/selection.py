@@ -11,6 +11,7 @@ import numpy as np
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
+from pipeline.evaluation.comparison import bar_margins, compare_with_teacher
 from pipeline.evaluation.episodes import run_episodes, summarize
 from pipeline.params import LEVEL_NAMES
 from pipeline.params.env import EnvParams
@@ -29,29 +30,6 @@ def evaluate_student_levels(
         policy = StudentDriver(network, features, history, proprio_slice).policy()
         results[level] = summarize(run_episodes(policy, env_params, terrains, level, episodes, seed + index))
     return results
-
-
-def compare_with_teacher(student: Mapping[str, dict], teacher: Mapping[str, dict]) -> dict[str, dict]:
-    """Per level of `teacher`: the student's distance ratio to the teacher (None where the teacher did not
-    move) and its fall-rate gap (student minus teacher)."""
-    comparison = {}
-    for level, reference in teacher.items():
-        distance = reference["distance"]
-        comparison[level] = {
-            "distance_ratio": student[level]["distance"] / distance if distance > 0 else None,
-            "fall_rate_gap": student[level]["fall_rate"] - reference["fall_rate"],
-        }
-    return comparison
-
-
-def bar_margins(comparison: Mapping[str, dict], min_distance_ratio: float, max_fall_rate_gap: float) -> dict[str, float]:
-    """Per level of a `compare_with_teacher` result, how far the student clears the bar (negative: misses
-    it): the smaller of its distance ratio's excess over `min_distance_ratio` (a ratio of None counts as 0)
-    and its fall-rate gap's room below `max_fall_rate_gap`."""
-    return {
-        level: float(min((row["distance_ratio"] or 0.0) - min_distance_ratio, max_fall_rate_gap - row["fall_rate_gap"]))
-        for level, row in comparison.items()
-    }
 
 
 def candidate_score(margins: Mapping[str, float]) -> tuple[float, float]:
