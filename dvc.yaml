@@ -191,6 +191,7 @@ stages:
       - pipeline/student/history.py
       - pipeline/student/network.py
       - pipeline/student/selection.py
+      - pipeline/student/spec.py
       - pipeline/student/train.py
       - pipeline/teacher/__init__.py
       - pipeline/teacher/checkpoints.py
@@ -266,6 +267,7 @@ stages:
       - pipeline/student/export.py
       - pipeline/student/history.py
       - pipeline/student/network.py
+      - pipeline/student/spec.py
       - pipeline/student/train.py
       - pipeline/teacher/__init__.py
       - pipeline/teacher/checkpoints.py

@@ -11,20 +11,17 @@ from pipeline.env.vec_env import Go2VecEnv
 from pipeline.teacher.policy import TeacherPolicy
 from pipeline.params import validate_params
 from pipeline.params.student import FinetuneParams
-from pipeline.student.collect import proprio_features
 from pipeline.student.finetune import (
     StudentViewEnv, copy_policy_into_head, finetune, finetune_env_params, make_finetune_ppo,
 )
 from pipeline.student.network import StudentNetwork
+from pipeline.student.spec import StudentSpec
 from pipeline.student.train import StudentDriver
 from pipeline.teacher.train import TeacherOutputs, train_teacher
 from pipeline.runs.terrain import TerrainOutputs
 from pipeline.runs.terrain import run as build_terrains
 from pipeline.terrain.store import load_terrains
 from tests.conftest import TINY_PARAMS
-
-HISTORY = 6
-
 
 @pytest.fixture(scope="module")
 def tiny_teacher(tmp_path_factory):
@@ -35,33 +32,30 @@ def tiny_teacher(tmp_path_factory):
     return root, params, TeacherPolicy(root / "teacher")
 
 
-def _student(params, seed: int = 0) -> tuple[StudentNetwork, np.ndarray]:
+def _student(params, seed: int = 0) -> StudentNetwork:
     layout = ObservationLayout(params.env.observation)
-    features = proprio_features(layout, imu=True)
+    spec = StudentSpec.build(params.student, layout)  # with the IMU, 6 steps of history
     torch.manual_seed(seed)
-    mean, std = torch.randn(len(features)) * 0.1, torch.rand(len(features)) + 0.5
+    mean, std = torch.randn(spec.input_dim) * 0.1, torch.rand(spec.input_dim) + 0.5
     privileged = layout.group_slice("privileged")
-    network = StudentNetwork(len(features), HISTORY, "tcn", 8, (16, 8), privileged.stop - privileged.start, mean, std)
-    return network, features
+    return StudentNetwork(spec, "tcn", 8, (16, 8), privileged.stop - privileged.start, mean, std)
 
 
-def _view(root: Path, params, teacher, network, features) -> StudentViewEnv:
-    layout = ObservationLayout(params.env.observation)
+def _view(root: Path, params, teacher, network) -> StudentViewEnv:
     env = Go2VecEnv(finetune_env_params(params.env), load_terrains(root / "terrain", "train"), seed=3)
     env.seed(3)
-    return StudentViewEnv(env, network, features, layout.group_slice("proprio"), HISTORY, teacher)
+    return StudentViewEnv(env, network, teacher)
 
 
 def test_finetune_policy_acts_as_the_student_and_values_as_the_teacher(tiny_teacher):
     root, params, teacher = tiny_teacher
-    network, features = _student(params)
-    view = _view(root, params, teacher, network, features)
+    network = _student(params)
+    view = _view(root, params, teacher, network)
     model = make_finetune_ppo(view, network, teacher, FinetuneParams(timesteps=64), params.teacher.ppo, seed=0)
     # The same robots, driven by the plain student from raw observations, must see the same histories.
     plain = Go2VecEnv(finetune_env_params(params.env), load_terrains(root / "terrain", "train"), seed=3)
     plain.seed(3)
-    layout = ObservationLayout(params.env.observation)
-    student = StudentDriver(network, features, HISTORY, layout.group_slice("proprio")).policy()
+    student = StudentDriver(network).policy()
     view.seed(3)  # PPO seeded the environment with its own seed
     view_obs, raw_obs = view.reset(), plain.reset()
     saw_reset = False
@@ -85,10 +79,10 @@ def test_finetune_policy_acts_as_the_student_and_values_as_the_teacher(tiny_teac
 
 def test_warmup_trains_the_critic_alone_and_finetuning_only_the_head(tiny_teacher):
     root, params, teacher = tiny_teacher
-    network, features = _student(params)
+    network = _student(params)
     encoder_before = {k: v.clone() for k, v in network.encoder.state_dict().items()}
     head_before = {k: v.clone() for k, v in network.head.state_dict().items()}
-    view = _view(root, params, teacher, network, features)
+    view = _view(root, params, teacher, network)
     settings = FinetuneParams(timesteps=64, critic_warmup_timesteps=64, learning_rate=1e-2)
     model = make_finetune_ppo(view, network, teacher, settings, params.teacher.ppo, seed=0)
     critic_before = [p.clone() for p in model.policy.mlp_extractor.value_net.parameters()]
@@ -142,7 +136,7 @@ def test_selector_keeps_the_best_head_and_puts_it_back(tiny_teacher):
     from pipeline.student.selection import CandidateSelector
 
     _, params, _ = tiny_teacher
-    network, _ = _student(params)
+    network = _student(params)
     reference = {"flat": {"distance": 10.0, "fall_rate": 0.0}}
     distances = iter([5.0, 9.0, 7.0])  # the second candidate is the best
     selector = CandidateSelector(network, lambda _: {"flat": {"distance": next(distances), "fall_rate": 0.0}},

@@ -12,6 +12,7 @@ from pipeline.params.student import StudentParams
 from pipeline.student.dataset import DatasetError, Rollouts, load_rollouts, save_rollouts
 from pipeline.student.history import HistoryBuffer, history_windows
 from pipeline.student.network import StudentNetwork
+from pipeline.student.spec import StudentSpec
 from pipeline.runs.rollouts import run as run_rollouts
 from pipeline.runs.student import StudentOutputs
 from pipeline.runs.student import run as run_student
@@ -43,6 +44,11 @@ def _fake_rollouts(steps: int = 7, robots: int = 3, seed: int = 0) -> Rollouts:
 
 
 LAYOUT = [{"key": "proprio.x", "start": 0, "size": 5, "unit": "1", "description": "test"}]
+
+
+def _spec(width: int, history: int) -> StudentSpec:
+    """A student reading all of a `width`-wide observation that is one proprio field."""
+    return StudentSpec(("x",), (width,), tuple(range(width)), history, slice(0, width))
 
 
 def test_dataset_round_trip(tmp_path: Path):
@@ -103,8 +109,8 @@ def test_exported_student_matches_the_network(encoder: str, tmp_path: Path):
     from pipeline.student.export import export_student
 
     torch.manual_seed(0)
-    network = StudentNetwork(7, 20, encoder, 8, (16,), 3, torch.randn(7), torch.rand(7) + 0.5)
-    export_student(network, 20, 7, tmp_path, {"encoder": encoder})
+    network = StudentNetwork(_spec(7, 20), encoder, 8, (16,), 3, torch.randn(7), torch.rand(7) + 0.5)
+    export_student(network, tmp_path, {"encoder": encoder})
     scripted = torch.jit.load(str(tmp_path / "student_script.pt"))
     batch = torch.randn(9, 20, 7)
     with torch.no_grad():
@@ -114,7 +120,7 @@ def test_exported_student_matches_the_network(encoder: str, tmp_path: Path):
 
 def test_bad_encoder_name():
     with pytest.raises(ValueError, match="student.encoder must be 'tcn' or 'gru'"):
-        StudentNetwork(7, 20, "lstm", 8, (16,), 3, torch.zeros(7), torch.ones(7))
+        StudentNetwork(_spec(7, 20), "lstm", 8, (16,), 3, torch.zeros(7), torch.ones(7))
     with pytest.raises(Exception, match="student.encoder|encoder"):
         validate_params({"student": {"encoder": "lstm"}})
     assert StudentParams().history_steps == 50  # about 1 s at 50 Hz
@@ -171,8 +177,8 @@ def test_student_policy_starts_every_robot_with_an_empty_history():
     from pipeline.student.train import StudentDriver
 
     torch.manual_seed(0)
-    network = StudentNetwork(3, 4, "tcn", 4, (8,), 2, torch.zeros(3), torch.ones(3))
-    policy = StudentDriver(network, np.arange(3), 4).policy()
+    network = StudentNetwork(_spec(3, 4), "tcn", 4, (8,), 2, torch.zeros(3), torch.ones(3))
+    policy = StudentDriver(network).policy()
     policy.reset(np.arange(2))  # before the first call: harmless
     obs = np.ones((2, 3), np.float32)
     policy(obs)

@@ -50,7 +50,7 @@ def make_policy(name: str, teacher: TeacherPolicy | None, student_dir: Path, lay
             raise ValueError("the teacher policy is needed to evaluate the teacher")
         return teacher
     if name == "student":
-        return load_student_policy(student_dir, layout.group_slice("proprio"))
+        return load_student_policy(student_dir, layout)
     raise ValueError(f"unknown policy {name!r}; policies: {list(POLICIES)}")
 
 

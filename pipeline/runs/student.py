@@ -17,13 +17,14 @@ from pipeline.student.export import export_student
 from pipeline.teacher.policy import TeacherPolicy, teacher_model_hash
 from pipeline.files import atomic_write_text
 from pipeline.params import LEVEL_NAMES, Params
-from pipeline.student.collect import collect_all_levels, proprio_features, robots_per_level
+from pipeline.student.collect import collect_all_levels, robots_per_level
 from pipeline.student.dataset import DatasetError, Rollouts, load_rollouts
 from pipeline.student.finetune import (
     FinetuneMonitor, StudentViewEnv, copy_policy_into_head, finetune, finetune_env_params, make_finetune_ppo,
 )
 from pipeline.student.network import StudentNetwork
 from pipeline.student.selection import CandidateSelector, compare_with_teacher, evaluate_student_levels
+from pipeline.student.spec import StudentSpec
 from pipeline.student.train import Dataset, StudentDriver, StudentTrainer, build_network
 from pipeline.teacher.train import write_log
 from pipeline.terrain.store import load_terrains
@@ -60,16 +61,14 @@ class FinetuneResult:
     """Fine-tuning steps of the student kept (the best candidate, or the last without selection)."""
 
 
-def run_finetune(params: Params, network: StudentNetwork, features: np.ndarray, teacher: TeacherPolicy,
-                 terrains, layout: ObservationLayout) -> FinetuneResult:
+def run_finetune(params: Params, network: StudentNetwork, teacher: TeacherPolicy, terrains) -> FinetuneResult:
     """PPO fine-tuning of the student's head with the teacher's critic (`student.finetune`); keeps the best
     candidate in `network` when `select_every` is set."""
     settings = params.student.finetune
     if settings.timesteps == 0:
         return FinetuneResult([], [], 0, 0)
-    history, proprio_slice = params.student.history_steps, layout.group_slice("proprio")
     env = Go2VecEnv(finetune_env_params(params.env), terrains, seed=seed_for(params, "student.finetune_env"))
-    view = StudentViewEnv(env, network, features, proprio_slice, history, teacher)
+    view = StudentViewEnv(env, network, teacher)
     model = make_finetune_ppo(view, network, teacher, settings, params.teacher.ppo,
                               seed_for(params, "student.training"))
     monitor = FinetuneMonitor(view)
@@ -78,8 +77,7 @@ def run_finetune(params: Params, network: StudentNetwork, features: np.ndarray, 
         selection_seed = seed_for(params, "student.selection")
 
         def evaluate(candidate: StudentNetwork) -> dict[str, dict]:
-            return evaluate_student_levels(candidate, features, history, proprio_slice, params.env, terrains,
-                                           settings.select_episodes, selection_seed)
+            return evaluate_student_levels(candidate, params.env, terrains, settings.select_episodes, selection_seed)
 
         reference = evaluate_levels(teacher, params.env, terrains, settings.select_episodes, selection_seed)
         selector = CandidateSelector(network, evaluate, reference, settings.select_every,
@@ -113,20 +111,19 @@ def run(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_dir: Path
             f"current {teacher_model_hash(teacher_dir)}); rerun `quadrl rollouts`"
         )
     teacher = TeacherPolicy(teacher_dir, deterministic=True)
-    features = proprio_features(layout, settings.imu)
-    network = build_network(settings, bc_data, features, seed_for(params, "student.training"))
+    spec = StudentSpec.build(settings, layout)
+    network = build_network(spec, settings, bc_data, seed_for(params, "student.training"))
     privileged = bc_data.privileged.reshape(-1, bc_data.privileged.shape[-1])
     trainer = StudentTrainer(network, settings, (privileged.mean(0), privileged.std(0) + 1e-3),
                              seed_for(params, "student.training"))
-    dataset = Dataset(features=features)
+    dataset = Dataset(spec)
     dataset.add(bc_data)
     trainer.fit(dataset, settings.bc_epochs, "bc")
     print_phase(trainer.rows[-1])
     train_terrains = load_terrains(terrain_dir, "train")
-    proprio_slice = layout.group_slice("proprio")
 
     def driver() -> StudentDriver:
-        return StudentDriver(network, features, settings.history_steps)
+        return StudentDriver(network)
 
     dagger_robots = robots_per_level(params.rollouts.num_envs, settings.dagger_level_weights)
     for round_index in range(1, settings.dagger_rounds + 1):
@@ -137,19 +134,15 @@ def run(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_dir: Path
         dataset.add(visited)
         trainer.fit(dataset, settings.dagger_epochs, f"dagger_{round_index}")
         print_phase(trainer.rows[-1], visited)
-    tuned = run_finetune(params, network, features, teacher, train_terrains, layout)
-    config = {**settings.model_dump(mode="json"), "features": features.tolist(), "input_dim": len(features),
-              "privileged_dim": bc_data.privileged.shape[-1]}
-    export_student(network, settings.history_steps, len(features), outputs.model_dir, config)
+    tuned = run_finetune(params, network, teacher, train_terrains)
+    export_student(network, outputs.model_dir, settings.model_dump(mode="json"))
     write_log(outputs.log_csv, trainer.rows)
     write_log(outputs.finetune_csv, tuned.log)
     eval_terrains = load_terrains(terrain_dir, "eval")
     episodes, seed = params.teacher.eval_episodes, seed_for(params, "student.evaluation")
     results = {
         "teacher": evaluate_levels(teacher, env_params, eval_terrains, episodes, seed),
-        "student": evaluate_student_levels(
-            network, features, settings.history_steps, proprio_slice, env_params, eval_terrains, episodes, seed
-        ),
+        "student": evaluate_student_levels(network, env_params, eval_terrains, episodes, seed),
     }
     metrics = {"levels": results, "student_vs_teacher": compare_with_teacher(results["student"], results["teacher"]), "dagger_rounds": settings.dagger_rounds,
                "imu": settings.imu, "samples": int(sum(seg.num_samples for seg in dataset.segments)),

@@ -1,1 +1,1 @@
-"""The proprioceptive student: teacher rollouts, history windows, the network, BC and DAgger training."""
+"""The proprioceptive student: its input spec, teacher rollouts, history windows, the network, BC and DAgger."""

@@ -4,7 +4,6 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from pipeline.env.observations import ObservationLayout
 from pipeline.env.vec_env import Go2VecEnv
 from pipeline.evaluation.episodes import pinned_env_params
 from pipeline.evaluation.episodes import Policy
@@ -16,17 +15,6 @@ from pipeline.terrain.store import TerrainSet
 
 Driver = Callable[[np.ndarray, np.ndarray], np.ndarray]
 """(proprio (N, P), done flags of the previous step (N,)) -> actions (N, 12)."""
-
-
-def proprio_features(layout: ObservationLayout, imu: bool) -> np.ndarray:
-    """Indices, within the `proprio` group, of what the student sees (encoders + previous action [+ IMU])."""
-    start = layout.group_slice("proprio").start
-    keep = ["joint_pos", "joint_vel", "last_action"] + (["imu_gravity", "imu_gyro", "imu_heading"] if imu else [])
-    missing = [name for name in keep if f"proprio.{name}" not in layout.slices]
-    if missing:
-        raise ValueError(f"the environment's proprio group lacks {missing} (set env.observation.imu_in_proprio: true)")
-    return np.concatenate([np.arange(layout.slices[f"proprio.{n}"].start, layout.slices[f"proprio.{n}"].stop) - start
-                           for n in keep])
 
 
 def collect(

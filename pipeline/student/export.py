@@ -4,18 +4,22 @@
   proprioceptive features the network reads, their count and the privileged observation's size);
 - `student_script.pt`: TorchScript, runnable without this package: raw history (B, H, P) -> actions (B, 12);
 - `normalization.json`: the input normalization and the history length.
+
+The network's `StudentSpec` gives what the files say about the input (`features`, `input_dim`,
+`history_steps`); the reader rebuilds the spec from them and refuses files that disagree.
 """
 
 import json
 import warnings
 from pathlib import Path
 
-import numpy as np
 import torch
 
+from pipeline.env.observations import ObservationLayout
 from pipeline.errors import MissingInputError
 from pipeline.files import atomic_path, atomic_write_text
 from pipeline.student.network import StudentNetwork
+from pipeline.student.spec import StudentSpec
 from pipeline.student.train import StudentDriver, StudentEnvPolicy
 
 WEIGHTS_FILE = "student.pt"
@@ -24,27 +28,47 @@ NORMALIZATION_FILE = "normalization.json"
 STUDENT_FILES = (WEIGHTS_FILE, SCRIPT_FILE, NORMALIZATION_FILE)
 
 
-def export_student(network: StudentNetwork, history: int, input_dim: int, folder: Path, config: dict) -> None:
-    """Weights with their configuration, and a TorchScript module that runs without this package."""
+def export_student(network: StudentNetwork, folder: Path, settings: dict) -> None:
+    """Weights with their configuration (`settings`, the validated `student` params, then what `network.spec`
+    and the network say about the input and the privileged size), and a TorchScript module that runs
+    without this package."""
+    spec = network.spec
+    if settings.get("history_steps", spec.history_steps) != spec.history_steps:
+        raise ValueError(f"the settings' history_steps {settings['history_steps']} are not the network's "
+                         f"{spec.history_steps}")
+    config = {**settings, "history_steps": spec.history_steps, "features": list(spec.indices),
+              "input_dim": spec.input_dim, "privileged_dim": network.aux_head.out_features}
     folder.mkdir(parents=True, exist_ok=True)
     with atomic_path(folder / WEIGHTS_FILE) as temporary:
         torch.save({"state_dict": network.state_dict(), "config": config}, temporary)
     with warnings.catch_warnings():  # the GRU's shape checks are traced as constants; the test checks batches
         warnings.simplefilter("ignore", torch.jit.TracerWarning)
-        scripted = torch.jit.trace(network.eval(), torch.zeros(2, history, input_dim))
+        scripted = torch.jit.trace(network.eval(), torch.zeros(2, spec.history_steps, spec.input_dim))
     with atomic_path(folder / SCRIPT_FILE) as temporary:
         scripted.save(str(temporary))
-    stats = {"mean": network.mean.tolist(), "std": network.std.tolist(), "history_steps": history}
+    stats = {"mean": network.mean.tolist(), "std": network.std.tolist(), "history_steps": spec.history_steps}
     atomic_write_text(folder / NORMALIZATION_FILE, json.dumps(stats) + "\n")
 
 
-def load_student_policy(model_dir: Path, proprio_slice: slice) -> StudentEnvPolicy:
-    """The exported student (TorchScript file + its feature list and history length) as an env policy."""
+def load_spec(model_dir: Path, layout: ObservationLayout) -> StudentSpec:
+    """The `StudentSpec` of the student exported to `model_dir`, read from `student.pt` in `layout`; refused
+    when `student.pt` or `normalization.json` disagrees with it."""
+    weights, normalization = Path(model_dir) / WEIGHTS_FILE, Path(model_dir) / NORMALIZATION_FILE
+    config = torch.load(weights, map_location="cpu", weights_only=True)["config"]
+    spec = StudentSpec.from_indices(config["features"], config["history_steps"], layout, weights)
+    spec.check_file(weights, input_dim=config["input_dim"])
+    stats = json.loads(normalization.read_text())
+    spec.check_file(normalization, history_steps=stats["history_steps"], input_dim=len(stats["mean"]))
+    return spec
+
+
+def load_student_policy(model_dir: Path, layout: ObservationLayout) -> StudentEnvPolicy:
+    """The exported student (its TorchScript file, carrying the spec `load_spec` reads) as a policy of full
+    observations laid out as `layout`."""
     model_dir = Path(model_dir)
-    for name in (WEIGHTS_FILE, SCRIPT_FILE):
+    for name in STUDENT_FILES:
         if not (model_dir / name).is_file():
             raise MissingInputError(f"{model_dir / name}: student file missing (run `quadrl student` first)")
-    config = torch.load(model_dir / WEIGHTS_FILE, map_location="cpu", weights_only=True)["config"]
     network = torch.jit.load(str(model_dir / SCRIPT_FILE), map_location="cpu")
-    features = np.asarray(config["features"], dtype=np.intp)
-    return StudentDriver(network, features, int(config["history_steps"]), proprio_slice).policy()
+    network.spec = load_spec(model_dir, layout)
+    return StudentDriver(network).policy()

@@ -30,14 +30,14 @@ class StudentViewEnv(VecEnvWrapper):
     """Observations [student latent, normalized current proprio | teacher-normalized full observation].
 
     The first `actor_dim` columns are what the student's head reads; the rest is what the teacher's critic
-    reads. Each robot's history restarts with its episode, as `StudentDriver` does it.
+    reads. The student's input is what `network.spec` says; each robot's history restarts with its episode, as
+    `StudentDriver` does it.
     """
 
-    def __init__(self, venv: VecEnv, network: StudentNetwork, features: np.ndarray, proprio_slice: slice,
-                 history: int, teacher: TeacherPolicy) -> None:
-        self.network, self.features, self.proprio_slice, self.teacher = network.eval(), features, proprio_slice, teacher
+    def __init__(self, venv: VecEnv, network: StudentNetwork, teacher: TeacherPolicy) -> None:
+        self.network, self.spec, self.teacher = network.eval(), network.spec, teacher
         self.actor_dim = next(m for m in network.head if isinstance(m, nn.Linear)).in_features
-        self.buffer = HistoryBuffer(venv.num_envs, history, len(features))
+        self.buffer = HistoryBuffer(venv.num_envs, self.spec.history_steps, self.spec.input_dim)
         size = self.actor_dim + venv.observation_space.shape[0]
         space = gymnasium.spaces.Box(-np.inf, np.inf, (size,), np.float32)
         super().__init__(venv, observation_space=space)
@@ -49,7 +49,7 @@ class StudentViewEnv(VecEnvWrapper):
         return np.concatenate([actor, critic], axis=1).astype(np.float32)
 
     def _student_proprio(self, obs: np.ndarray) -> np.ndarray:
-        return obs[:, self.proprio_slice][:, self.features]
+        return self.spec.select_observation(obs)
 
     def reset(self) -> np.ndarray:
         obs = self.venv.reset()

@@ -3,6 +3,8 @@
 import torch
 from torch import nn
 
+from pipeline.student.spec import StudentSpec
+
 
 class TemporalConvEncoder(nn.Module):
     """1-D temporal convolutions over the history (as in Lee et al. 2020), then a linear projection."""
@@ -46,15 +48,18 @@ def mlp(sizes: list[int]) -> nn.Sequential:
 class StudentNetwork(nn.Module):
     """Raw (un-normalized) history (B, H, P) -> action (B, 12). Normalization statistics are buffers, so the
     exported TorchScript module needs nothing else. `auxiliary(history)` predicts the (normalized)
-    privileged observation from the same latent, for the optional auxiliary loss."""
+    privileged observation from the same latent, for the optional auxiliary loss. `spec` (a plain
+    attribute, not in the state dict) says what the input is: P = `spec.input_dim`, H = `spec.history_steps`."""
 
     LATENT = 64
 
     def __init__(
-        self, input_dim: int, history: int, encoder: str, channels: int, head_hidden: tuple[int, ...],
-        privileged_dim: int, mean: torch.Tensor, std: torch.Tensor,
+        self, spec: StudentSpec, encoder: str, channels: int, head_hidden: tuple[int, ...], privileged_dim: int,
+        mean: torch.Tensor, std: torch.Tensor,
     ) -> None:
         super().__init__()
+        self.spec = spec
+        input_dim, history = spec.input_dim, spec.history_steps
         self.register_buffer("mean", mean.float().clone())
         self.register_buffer("std", std.float().clone())
         if encoder == "tcn":

@@ -20,13 +20,13 @@ from pipeline.student.train import StudentDriver
 from pipeline.terrain.store import TerrainSet
 
 def evaluate_student_levels(
-    network: StudentNetwork, features: np.ndarray, history: int, proprio_slice: slice, env_params: EnvParams,
-    terrains: TerrainSet, episodes: int, seed: int,
+    network: StudentNetwork, env_params: EnvParams, terrains: TerrainSet, episodes: int, seed: int,
 ) -> dict[str, dict]:
-    """`summarize(run_episodes(...))` of the student on every level, each level with a fresh history."""
+    """`summarize(run_episodes(...))` of the student (reading what `network.spec` says) on every level, each
+    level with a fresh history."""
     results = {}
     for index, level in enumerate(LEVEL_NAMES):
-        policy = StudentDriver(network, features, history, proprio_slice).policy()
+        policy = StudentDriver(network).policy()
         results[level] = summarize(run_episodes(policy, env_params, terrains, level, episodes, seed + index))
     return results
 

@@ -13,6 +13,7 @@ from pipeline.params.student import StudentParams
 from pipeline.student.dataset import Rollouts
 from pipeline.student.history import HistoryBuffer, history_windows
 from pipeline.student.network import StudentNetwork
+from pipeline.student.spec import StudentSpec
 
 VALIDATION_EVERY = 10
 """Every this-th robot stream is held out for validation."""
@@ -30,21 +31,21 @@ def torch_threads(count: int) -> Iterator[None]:
 
 
 class StudentDriver:
-    """The student acting in an environment: keeps each robot's history, resets it when an episode ends."""
+    """The student acting in an environment: keeps each robot's history, resets it when an episode ends.
 
-    def __init__(self, network: StudentNetwork, features: np.ndarray, history: int, proprio_slice: slice | None = None):
-        self.network, self.features, self.history = network.eval(), features, history
-        self.proprio_slice = proprio_slice
+    `network` (a `StudentNetwork` or its TorchScript export) carries the `StudentSpec` of its input as `.spec`.
+    """
+
+    def __init__(self, network: StudentNetwork) -> None:
+        self.network, self.spec = network.eval(), network.spec
         self.buffer: HistoryBuffer | None = None
 
-    def _proprio(self, obs: np.ndarray) -> np.ndarray:
-        return obs if self.proprio_slice is None else obs[:, self.proprio_slice]
-
     def act(self, proprio: np.ndarray, done: np.ndarray) -> np.ndarray:
+        """Actions (N, 12) from this step's `proprio` group (N, group width) and the previous step's done flags."""
         if self.buffer is None:
-            self.buffer = HistoryBuffer(len(proprio), self.history, len(self.features))
+            self.buffer = HistoryBuffer(len(proprio), self.spec.history_steps, self.spec.input_dim)
         self.buffer.reset(np.flatnonzero(done))
-        windows = self.buffer.push(proprio[:, self.features])
+        windows = self.buffer.push(self.spec.select(proprio))
         with torch.no_grad():
             return self.network(torch.as_tensor(windows)).numpy()
 
@@ -65,7 +66,7 @@ class StudentEnvPolicy:
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         done = np.ones(len(obs), bool) if self._done is None else self._done
         self._done = np.zeros(len(obs), bool)
-        return self.driver.act(self.driver._proprio(obs), done)
+        return self.driver.act(obs[:, self.driver.spec.proprio], done)
 
     def reset(self, ids: np.ndarray) -> None:
         """Robots `ids` start new episodes at the next call (before any call, every robot does)."""
@@ -77,14 +78,14 @@ class StudentEnvPolicy:
 class Dataset:
     """Aggregated segments of rollouts and the index of every (segment, step, robot) sample."""
 
-    features: np.ndarray
-    """Indices of the proprio elements the student sees; each segment keeps only those, once."""
+    spec: StudentSpec
+    """What the student sees; each segment keeps only those proprio elements, once."""
     segments: list[Rollouts] = field(default_factory=list)
     student_proprio: list[np.ndarray] = field(default_factory=list)
 
     def add(self, segment: Rollouts) -> None:
         self.segments.append(segment)
-        self.student_proprio.append(np.ascontiguousarray(segment.proprio[..., self.features]))
+        self.student_proprio.append(np.ascontiguousarray(self.spec.select(segment.proprio)))
 
     def samples(self, validation: bool) -> np.ndarray:
         """(S, 3) rows (segment, step, robot) of the training or the held-out streams."""
@@ -96,8 +97,9 @@ class Dataset:
             rows.append(np.stack([np.full(t.size, k), t.ravel(), r.ravel()], axis=1))
         return np.concatenate(rows) if rows else np.zeros((0, 3), int)
 
-    def batch(self, rows: np.ndarray, history: int):
-        """History windows, teacher actions and privileged targets of the sample rows."""
+    def batch(self, rows: np.ndarray):
+        """History windows (`spec.history_steps` long), teacher actions and privileged targets of the sample rows."""
+        history = self.spec.history_steps
         windows, actions, privileged = [], [], []
         for k in np.unique(rows[:, 0]):
             part = rows[rows[:, 0] == k]
@@ -109,15 +111,15 @@ class Dataset:
                 torch.as_tensor(np.concatenate(privileged)))
 
 
-def build_network(params: StudentParams, bc_data: Rollouts, features: np.ndarray, seed: int) -> StudentNetwork:
-    """A fresh student (initial weights from `seed`) whose input normalization comes from the behaviour-cloning
-    data."""
-    proprio = bc_data.proprio[..., features].reshape(-1, len(features))
+def build_network(spec: StudentSpec, params: StudentParams, bc_data: Rollouts, seed: int) -> StudentNetwork:
+    """A fresh student reading `spec` (initial weights from `seed`) whose input normalization comes from the
+    behaviour-cloning data."""
+    proprio = spec.select(bc_data.proprio).reshape(-1, spec.input_dim)
     mean, std = proprio.mean(0), proprio.std(0) + 1e-3
     torch.manual_seed(seed)
     return StudentNetwork(
-        len(features), params.history_steps, params.encoder, params.encoder_channels, params.head_hidden,
-        bc_data.privileged.shape[-1], torch.as_tensor(mean), torch.as_tensor(std),
+        spec, params.encoder, params.encoder_channels, params.head_hidden, bc_data.privileged.shape[-1],
+        torch.as_tensor(mean), torch.as_tensor(std),
     )
 
 
@@ -133,7 +135,7 @@ class StudentTrainer:
         self.start = time.perf_counter()
 
     def _losses(self, dataset: Dataset, rows: np.ndarray) -> tuple[torch.Tensor, torch.Tensor]:
-        windows, actions, privileged = dataset.batch(rows, self.params.history_steps)
+        windows, actions, privileged = dataset.batch(rows)
         action_loss = nn.functional.mse_loss(self.network(windows), actions)
         if self.params.aux_weight == 0:
             return action_loss, torch.zeros(())
