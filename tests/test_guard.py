@@ -62,20 +62,26 @@ def test_ppo_update_names_an_invalid_action_distribution(tiny_terrain: Path):
 
 
 def test_student_training_stops_on_a_non_finite_loss():
+    from pipeline.env.observations import ObservationLayout
+    from pipeline.params.env import ObservationParams
     from pipeline.params.student import StudentParams
     from pipeline.student.network import StudentNetwork
+    from pipeline.student.spec import StudentSpec
     from pipeline.student.train import StudentTrainer
 
     params = StudentParams(history_steps=4, encoder_channels=4, head_hidden=(8,), learning_rate=1.0)
-    network = StudentNetwork(5, 4, "gru", 4, (8,), 3, torch.zeros(5), torch.ones(5))
+    spec = StudentSpec.build(params, ObservationLayout(ObservationParams()))
+    width = len(spec.indices)
+    network = StudentNetwork(spec, "gru", 4, (8,), 3, torch.zeros(width), torch.ones(width))
     trainer = StudentTrainer(network, params, (np.zeros(3), np.ones(3)), seed=0)
 
     class HugeBatches:
         def samples(self, validation: bool) -> np.ndarray:
             return np.arange(0 if validation else 8)
 
-        def batch(self, rows, history):
-            return torch.full((len(rows), history, 5), 1e30), torch.zeros(len(rows), 12), torch.zeros(len(rows), 3)
+        def batch(self, rows):
+            return (torch.full((len(rows), 4, width), 1e30), torch.zeros(len(rows), 12),
+                    torch.zeros(len(rows), 3))
 
     with pytest.raises(TrainingDivergedError, match=r"student training diverged in bc, epoch 1"):
         trainer.fit(HugeBatches(), 1, "bc")
