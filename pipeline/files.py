@@ -93,3 +93,30 @@ def sha256_of(path: Path | str) -> str:
         for block in iter(lambda: handle.read(1 << 20), b""):
             digest.update(block)
     return digest.hexdigest()
+
+
+class OutputNotWritableError(PipelineError):
+    """A stage output cannot be written where it is asked to go."""
+
+
+def _probe_folder(folder: Path, for_path: Path) -> None:
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / f".write-probe.{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as error:
+        raise OutputNotWritableError(f"{for_path}: cannot be written ({error.strerror or error})") from None
+
+
+def ensure_writable(files: tuple[Path, ...] = (), folders: tuple[Path, ...] = ()) -> None:
+    """Fail now, before any expensive work, if an output file or folder cannot be written: its folder cannot be
+    created or written to, or a file's path is taken by a folder (or a folder's by a file). Creates the folders."""
+    for folder in map(Path, folders):
+        if folder.exists() and not folder.is_dir():
+            raise OutputNotWritableError(f"{folder}: is a file, but the stage writes a folder there")
+        _probe_folder(folder, folder)
+    for file in map(Path, files):
+        if file.is_dir():
+            raise OutputNotWritableError(f"{file}: is a folder, but the stage writes a file there")
+        _probe_folder(file.parent, file)

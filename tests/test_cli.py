@@ -85,3 +85,44 @@ def test_report_names_the_missing_input(tiny_params_file: Path, tmp_path: Path):
     result = runner.invoke(app, ["report", "--params", str(tiny_params_file), "--reports", str(tmp_path)])
     assert result.exit_code == 1 and "missing" in result.output and str(tmp_path) in result.output
     assert not (tmp_path / "README.md").exists()
+
+
+def _tiny_terrain(tmp_path: Path, params_file: Path) -> Path:
+    out = tmp_path / "terrain"
+    result = runner.invoke(app, ["terrain", "--params", str(params_file), "--out", str(out), "--previews",
+                                 str(tmp_path / "previews"), "--recording", str(tmp_path / "terrain.rrd")])
+    assert result.exit_code == 0, result.output
+    return out
+
+
+def _teacher_args(tmp_path: Path, params_file: Path, terrain: Path, **overrides: Path) -> list[str]:
+    paths = {"out": tmp_path / "teacher", "checkpoints": tmp_path / "checkpoints", "log": tmp_path / "log.csv",
+             "metrics": tmp_path / "metrics.json", **overrides}
+    args = ["teacher", "--params", str(params_file), "--terrain", str(terrain), "--no-progress"]
+    for name, path in paths.items():
+        args += [f"--{name}", str(path)]
+    return args
+
+
+def test_an_output_that_cannot_be_written_stops_the_teacher_before_training(tmp_path: Path, tiny_params_file: Path):
+    terrain = _tiny_terrain(tmp_path, tiny_params_file)
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    for option in ("metrics", "log", "out"):
+        result = runner.invoke(app, _teacher_args(tmp_path, tiny_params_file, terrain, **{option: blocker / "x"}))
+        assert result.exit_code == 1, result.output
+        assert "cannot be written" in result.output and "a_file/x" in result.output
+        assert "Traceback" not in result.output
+        assert not (tmp_path / "teacher" / "model.zip").exists(), "nothing was trained"
+
+
+def test_a_damaged_evaluation_terrain_stops_the_teacher_before_training(tmp_path: Path, tiny_params_file: Path):
+    terrain = _tiny_terrain(tmp_path, tiny_params_file)
+    level = terrain / "eval" / "hills_rough.npy"
+    data = bytearray(level.read_bytes())
+    data[-1] ^= 0xFF
+    level.write_bytes(bytes(data))
+    result = runner.invoke(app, _teacher_args(tmp_path, tiny_params_file, terrain))
+    assert result.exit_code == 1 and "hills_rough" in result.output, result.output
+    assert not (tmp_path / "teacher").exists() or not (tmp_path / "teacher" / "model.zip").exists()
+    assert not (tmp_path / "log.csv").exists(), "the training never started"

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.evaluation.episodes import evaluate_levels
-from pipeline.files import atomic_write_text
+from pipeline.files import atomic_write_text, ensure_writable
 from pipeline.params import LEVEL_NAMES, Params
 from pipeline.seeds import seed_for
 from pipeline.teacher.policy import TeacherPolicy
@@ -21,11 +21,13 @@ def run(
     """Train and evaluate one variant; write `out/model`, `out/training.csv` and `out/metrics.json`."""
     variant = variant_params(params, schedule, ent_coef, seed)
     out = Path(out)
+    ensure_writable(folders=(out, checkpoints))
+    eval_terrains = load_terrains(terrain_dir, "eval")  # read now: a damaged file must not wait for training
     manifest = train_teacher(
         variant, terrain_dir, TeacherOutputs(out / "model", checkpoints, out / "training.csv"), show_progress=False
     )
     levels = evaluate_levels(
-        TeacherPolicy(out / "model"), variant.env, load_terrains(terrain_dir, "eval"), params.ablate.eval_episodes,
+        TeacherPolicy(out / "model"), variant.env, eval_terrains, params.ablate.eval_episodes,
         seed=seed_for(params, "ablate.evaluation"),
     )
     summary = {

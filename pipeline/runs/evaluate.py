@@ -13,7 +13,7 @@ from pipeline.evaluation.metrics import level_metrics, value_errors
 from pipeline.student.export import load_student_policy
 from pipeline.teacher.policy import TeacherPolicy
 from pipeline.evaluation.trace import EpisodeTrace, collect_traces
-from pipeline.files import atomic_write_text
+from pipeline.files import atomic_write_text, ensure_writable
 from pipeline.params import LEVEL_NAMES, Params
 from pipeline.reporting.tables import fmt, markdown_table, percent
 from pipeline.scene import build_scene
@@ -82,6 +82,8 @@ def run(params: Params, teacher_dir: Path, student_dir: Path, terrain_dir: Path,
     torch.set_num_threads(1)  # beside the simulation threads on small machines (see pipeline/teacher/train.py)
     started = time.time()
     settings = params.evaluate
+    ensure_writable(files=(outputs.metrics_json, outputs.table_csv, outputs.table_markdown, outputs.run_json),
+                    folders=(outputs.recordings,) if outputs.recordings is not None else ())
     terrains = load_terrains(terrain_dir, "eval")
     teacher = TeacherPolicy(teacher_dir, deterministic=True)
     results: dict[str, dict[str, dict]] = {name: {} for name in POLICIES}

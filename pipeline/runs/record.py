@@ -6,6 +6,7 @@ from pathlib import Path
 import torch
 
 from pipeline.evaluation.trace import EpisodeTrace
+from pipeline.files import ensure_writable
 from pipeline.params import Params
 from pipeline.runs.evaluate import evaluate_policy_on_level
 from pipeline.scene import build_scene
@@ -18,6 +19,7 @@ def run(params: Params, policy: str, level: str, teacher_dir: Path, student_dir:
         out: Path) -> EpisodeTrace:
     """Run the first evaluation episode of `policy` on `level` (the seed `quadrl evaluate` uses), record it to
     `out` and return its trace."""
+    ensure_writable(files=(out,))
     terrains = load_terrains(terrain_dir, "eval")
     torch.set_num_threads(1)
     teacher = TeacherPolicy(teacher_dir) if policy == "teacher" else None

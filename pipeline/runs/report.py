@@ -5,7 +5,7 @@ import itertools
 from dataclasses import dataclass
 from pathlib import Path
 
-from pipeline.files import atomic_write_text
+from pipeline.files import atomic_write_text, ensure_writable
 from pipeline.params import Params
 from pipeline.reporting import ablation, claims, figures
 from pipeline.reporting.inputs import read_evaluation, read_stage_csv, read_stage_json
@@ -37,6 +37,7 @@ class ReportOutputs:
 
 def run(params: Params, inputs: ReportInputs, outputs: ReportOutputs) -> Path:
     """Write the figures, the ablation tables and the README; return the README's path."""
+    ensure_writable(files=(outputs.readme,), folders=(outputs.figures, outputs.ablation_tables))
     teacher_log = read_stage_csv(inputs.teacher_log, ("timesteps", "mean_return", "forward_velocity", "fall_rate"))
     student_log = read_stage_csv(inputs.student_log, ("train_action_mse",))
     finetune_log = read_stage_csv(inputs.student_finetune_log, ("timesteps", "fall_rate", "distance", "episodes"),

@@ -6,6 +6,7 @@ from pathlib import Path
 import torch
 
 from pipeline.env.observations import ObservationLayout
+from pipeline.files import ensure_writable
 from pipeline.hashing import config_hash
 from pipeline.params import Params
 from pipeline.seeds import seed_for
@@ -20,6 +21,7 @@ def run(params: Params, teacher_dir: Path, terrain_dir: Path, out: Path) -> dict
     torch.set_num_threads(1)
     started = time.time()
     settings = params.rollouts
+    ensure_writable(folders=(out,))
     env_params = params.env
     teacher = TeacherPolicy(teacher_dir, deterministic=settings.deterministic)
     rollouts = collect_all_levels(

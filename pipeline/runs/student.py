@@ -11,24 +11,24 @@ from stable_baselines3.common.callbacks import CallbackList
 
 from pipeline.env.observations import ObservationLayout
 from pipeline.env.vec_env import Go2VecEnv
+from pipeline.evaluation.comparison import compare_with_teacher
 from pipeline.evaluation.episodes import evaluate_levels
-from pipeline.seeds import seed_for
-from pipeline.student.export import export_student
-from pipeline.teacher.policy import TeacherPolicy, teacher_model_hash
-from pipeline.files import atomic_write_text
+from pipeline.files import atomic_write_text, ensure_writable
 from pipeline.params import LEVEL_NAMES, Params
+from pipeline.seeds import seed_for
 from pipeline.student.collect import collect_all_levels, robots_per_level
 from pipeline.student.dataset import DatasetError, Rollouts, load_rollouts
+from pipeline.student.export import export_student
 from pipeline.student.finetune import (
     FinetuneMonitor, StudentViewEnv, copy_policy_into_head, finetune, finetune_env_params, make_finetune_ppo,
 )
 from pipeline.student.network import StudentNetwork
-from pipeline.evaluation.comparison import compare_with_teacher
 from pipeline.student.selection import CandidateSelector, evaluate_student_levels
 from pipeline.student.spec import StudentSpec
 from pipeline.student.train import Dataset, StudentDriver, StudentTrainer, build_network
+from pipeline.teacher.policy import TeacherPolicy, teacher_model_hash
 from pipeline.teacher.train import write_log
-from pipeline.terrain.store import load_terrains
+from pipeline.terrain.store import TerrainSet, load_terrains
 
 def print_phase(row: dict, visited: Rollouts | None = None) -> None:
     """One progress line after behaviour cloning and after each DAgger round."""
@@ -97,22 +97,35 @@ def run_finetune(params: Params, network: StudentNetwork, teacher: TeacherPolicy
     return FinetuneResult(monitor.rows, selector.rows, trained, kept)
 
 
-def run(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_dir: Path, outputs: StudentOutputs) -> dict:
-    """Behaviour cloning, DAgger, PPO fine-tuning with candidate selection, export, and the per-level
-    comparison with the teacher."""
-    torch.set_num_threads(1)
-    started = time.time()
-    settings = params.student
-    env_params = params.env
-    layout = ObservationLayout(env_params.observation)
-    bc_data, manifest = load_rollouts(rollouts_dir, expected_layout=layout.as_dict())
+@dataclass(frozen=True)
+class StudentInputs:
+    """Everything the stage reads, loaded and checked before any training."""
+
+    rollouts: Rollouts
+    teacher: TeacherPolicy
+    train_terrains: TerrainSet
+    eval_terrains: TerrainSet
+
+
+def load_inputs(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_dir: Path,
+                outputs: StudentOutputs) -> StudentInputs:
+    """Read and check every input, and check that every output can be written, before the expensive work."""
+    ensure_writable(files=(outputs.log_csv, outputs.metrics, outputs.finetune_csv), folders=(outputs.model_dir,))
+    layout = ObservationLayout(params.env.observation)
+    rollouts, manifest = load_rollouts(rollouts_dir, expected_layout=layout.as_dict())
     if manifest["teacher_model_hash"] != teacher_model_hash(teacher_dir):
         raise DatasetError(
             f"{rollouts_dir}: recorded with another teacher (model hash {manifest['teacher_model_hash']}, "
             f"current {teacher_model_hash(teacher_dir)}); rerun `quadrl rollouts`"
         )
-    teacher = TeacherPolicy(teacher_dir, deterministic=True)
-    spec = StudentSpec.build(settings, layout)
+    return StudentInputs(rollouts, TeacherPolicy(teacher_dir, deterministic=True),
+                         load_terrains(terrain_dir, "train"), load_terrains(terrain_dir, "eval"))
+
+
+def imitate(params: Params, inputs: StudentInputs) -> tuple[StudentNetwork, StudentTrainer, Dataset]:
+    """Behaviour cloning on the teacher's rollouts, then `student.dagger_rounds` DAgger rounds."""
+    settings, bc_data = params.student, inputs.rollouts
+    spec = StudentSpec.build(settings, ObservationLayout(params.env.observation))
     network = build_network(spec, settings, bc_data, seed_for(params, "student.training"))
     privileged = bc_data.privileged.reshape(-1, bc_data.privileged.shape[-1])
     trainer = StudentTrainer(network, settings, (privileged.mean(0), privileged.std(0) + 1e-3),
@@ -121,32 +134,39 @@ def run(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_dir: Path
     dataset.add(bc_data)
     trainer.fit(dataset, settings.bc_epochs, "bc")
     print_phase(trainer.rows[-1])
-    train_terrains = load_terrains(terrain_dir, "train")
-
-    def driver() -> StudentDriver:
-        return StudentDriver(network)
-
     dagger_robots = robots_per_level(params.rollouts.num_envs, settings.dagger_level_weights)
     for round_index in range(1, settings.dagger_rounds + 1):
         visited = collect_all_levels(
-            env_params, train_terrains, dagger_robots, settings.dagger_steps_per_level,
-            seed_for(params, "student.dagger", round_index), teacher, driver_factory=driver,
+            params.env, inputs.train_terrains, dagger_robots, settings.dagger_steps_per_level,
+            seed_for(params, "student.dagger", round_index), inputs.teacher,
+            driver_factory=lambda: StudentDriver(network),
         )
         dataset.add(visited)
         trainer.fit(dataset, settings.dagger_epochs, f"dagger_{round_index}")
         print_phase(trainer.rows[-1], visited)
-    tuned = run_finetune(params, network, teacher, train_terrains)
+    return network, trainer, dataset
+
+
+def run(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_dir: Path, outputs: StudentOutputs) -> dict:
+    """Behaviour cloning, DAgger, PPO fine-tuning with candidate selection, export, and the per-level
+    comparison with the teacher."""
+    torch.set_num_threads(1)
+    started = time.time()
+    settings = params.student
+    inputs = load_inputs(params, rollouts_dir, teacher_dir, terrain_dir, outputs)
+    network, trainer, dataset = imitate(params, inputs)
+    tuned = run_finetune(params, network, inputs.teacher, inputs.train_terrains)
     export_student(network, outputs.model_dir, settings.model_dump(mode="json"))
     write_log(outputs.log_csv, trainer.rows)
     write_log(outputs.finetune_csv, tuned.log)
-    eval_terrains = load_terrains(terrain_dir, "eval")
     episodes, seed = params.teacher.eval_episodes, seed_for(params, "student.evaluation")
     results = {
-        "teacher": evaluate_levels(teacher, env_params, eval_terrains, episodes, seed),
-        "student": evaluate_student_levels(network, env_params, eval_terrains, episodes, seed),
+        "teacher": evaluate_levels(inputs.teacher, params.env, inputs.eval_terrains, episodes, seed),
+        "student": evaluate_student_levels(network, params.env, inputs.eval_terrains, episodes, seed),
     }
-    metrics = {"levels": results, "student_vs_teacher": compare_with_teacher(results["student"], results["teacher"]), "dagger_rounds": settings.dagger_rounds,
-               "imu": settings.imu, "samples": int(sum(seg.num_samples for seg in dataset.segments)),
+    metrics = {"levels": results, "student_vs_teacher": compare_with_teacher(results["student"], results["teacher"]),
+               "dagger_rounds": settings.dagger_rounds, "imu": settings.imu,
+               "samples": int(sum(seg.num_samples for seg in dataset.segments)),
                "finetune_timesteps": tuned.trained_timesteps, "finetune_kept_timesteps": tuned.kept_timesteps,
                "finetune_candidates": tuned.candidates, "wall_time_s": round(time.time() - started, 1)}
     atomic_write_text(outputs.metrics, json.dumps(metrics, indent=2) + "\n")

@@ -3,7 +3,7 @@
 from dataclasses import dataclass
 from pathlib import Path
 
-from pipeline.files import atomic_path
+from pipeline.files import atomic_path, ensure_writable
 from pipeline.params import TerrainParams
 from pipeline.terrain.generate import generate_terrains
 from pipeline.terrain.preview import save_level_preview
@@ -28,6 +28,7 @@ class TerrainOutputs:
 
 def run(params: TerrainParams, outputs: TerrainOutputs) -> dict:
     """Generate, store, preview and record the curriculum; return the stored metadata."""
+    ensure_writable(files=(outputs.recording,), folders=(outputs.data_dir, outputs.preview_dir))
     splits = {"train": generate_terrains(params, params.seed), "eval": generate_terrains(params, params.eval_seed)}
     metadata = save_terrains(outputs.data_dir, params, splits)
     for name, field in splits["train"].items():
