@@ -35,7 +35,7 @@ stages:
       - reports/terrain:
           cache: false
   teacher:
-    cmd: quadrl teacher --params params.yaml --terrain data/terrain --out data/teacher --checkpoints data/checkpoints/teacher --log reports/teacher/training.csv --metrics reports/teacher/metrics.json --no-progress
+    cmd: quadrl teacher --params params.yaml --terrain data/terrain --out data/teacher --checkpoints data/checkpoints/teacher --log reports/teacher/training.csv --metrics reports/teacher/metrics.json --timing reports/timing/teacher.json --no-progress
     deps:
       - data/terrain
       - assets/go2.xml
@@ -79,6 +79,7 @@ stages:
       - pipeline/terrain/generate.py
       - pipeline/terrain/heightfield.py
       - pipeline/terrain/store.py
+      - pipeline/timing.py
       - stages/common.py
       - stages/teacher.py
     params:
@@ -86,8 +87,7 @@ stages:
       - teacher
     outs:
       - data/teacher
-      - data/checkpoints/teacher:
-          persist: true
+      - reports/timing/teacher.json:
           cache: false
     metrics:
       - reports/teacher/metrics.json:
@@ -97,7 +97,7 @@ stages:
           cache: false
           x: timesteps
   rollouts:
-    cmd: quadrl rollouts --params params.yaml --teacher data/teacher --terrain data/terrain --out data/rollouts
+    cmd: quadrl rollouts --params params.yaml --teacher data/teacher --terrain data/terrain --out data/rollouts --timing reports/timing/rollouts.json
     deps:
       - data/teacher
       - data/terrain
@@ -144,6 +144,7 @@ stages:
       - pipeline/terrain/generate.py
       - pipeline/terrain/heightfield.py
       - pipeline/terrain/store.py
+      - pipeline/timing.py
       - stages/common.py
       - stages/rollouts.py
     params:
@@ -151,8 +152,10 @@ stages:
       - rollouts
     outs:
       - data/rollouts
+      - reports/timing/rollouts.json:
+          cache: false
   student:
-    cmd: quadrl student --params params.yaml --rollouts data/rollouts --teacher data/teacher --terrain data/terrain --out data/student --log reports/student/training.csv --finetune-log reports/student/finetune.csv --metrics reports/student/metrics.json
+    cmd: quadrl student --params params.yaml --rollouts data/rollouts --teacher data/teacher --terrain data/terrain --out data/student --log reports/student/training.csv --finetune-log reports/student/finetune.csv --metrics reports/student/metrics.json --timing reports/timing/student.json
     deps:
       - data/rollouts
       - data/teacher
@@ -209,6 +212,7 @@ stages:
       - pipeline/terrain/generate.py
       - pipeline/terrain/heightfield.py
       - pipeline/terrain/store.py
+      - pipeline/timing.py
       - stages/common.py
       - stages/student.py
     params:
@@ -219,6 +223,8 @@ stages:
       - teacher.ppo
     outs:
       - data/student
+      - reports/timing/student.json:
+          cache: false
     metrics:
       - reports/student/metrics.json:
           cache: false
@@ -231,7 +237,7 @@ stages:
           x: timesteps
 
   evaluate:
-    cmd: quadrl evaluate --params params.yaml --teacher data/teacher --student data/student --terrain data/terrain --metrics reports/metrics.json --table reports/evaluation --recordings data/recordings/evaluation
+    cmd: quadrl evaluate --params params.yaml --teacher data/teacher --student data/student --terrain data/terrain --metrics reports/metrics.json --table reports/evaluation --recordings data/recordings/evaluation --timing reports/timing/evaluate.json
     deps:
       - data/teacher
       - data/student
@@ -285,6 +291,7 @@ stages:
       - pipeline/terrain/generate.py
       - pipeline/terrain/heightfield.py
       - pipeline/terrain/store.py
+      - pipeline/timing.py
       - pipeline/viz/__init__.py
       - pipeline/viz/episode.py
       - pipeline/viz/meshes.py
@@ -298,6 +305,8 @@ stages:
       - data/recordings/evaluation
       - reports/evaluation:
           cache: false
+      - reports/timing/evaluate.json:
+          cache: false
     metrics:
       - reports/metrics.json:
           cache: false
@@ -306,7 +315,7 @@ stages:
       schedule: ${ablate.schedules}
       ent_coef: ${ablate.ent_coefs}
       seed: ${ablate.seeds}
-    cmd: quadrl ablate --params params.yaml --schedule ${item.schedule} --ent-coef ${item.ent_coef} --seed ${item.seed} --terrain data/terrain --out data/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed} --checkpoints data/checkpoints/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed}
+    cmd: quadrl ablate --params params.yaml --schedule ${item.schedule} --ent-coef ${item.ent_coef} --seed ${item.seed} --terrain data/terrain --out data/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed} --checkpoints data/checkpoints/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed} --timing reports/timing/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed}.json
     deps:
       - data/terrain
       - assets/go2.xml
@@ -351,6 +360,7 @@ stages:
       - pipeline/terrain/generate.py
       - pipeline/terrain/heightfield.py
       - pipeline/terrain/store.py
+      - pipeline/timing.py
       - stages/ablate.py
       - stages/common.py
     params:
@@ -361,8 +371,7 @@ stages:
       - ablate.eval_seed
     outs:
       - data/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed}
-      - data/checkpoints/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed}:
-          persist: true
+      - reports/timing/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed}.json:
           cache: false
   report:
     cmd: quadrl report --params params.yaml --reports reports --rollouts data/rollouts --ablation data/ablate
@@ -377,6 +386,11 @@ stages:
       - reports/evaluation
       - data/rollouts/manifest.json
       - data/ablate
+      - reports/timing/teacher.json
+      - reports/timing/rollouts.json
+      - reports/timing/student.json
+      - reports/timing/evaluate.json
+      - reports/timing/ablate
       - assets/go2.xml
       - pipeline/env/__init__.py
       - pipeline/env/core.py
@@ -409,6 +423,7 @@ stages:
       - pipeline/reporting/readme.py
       - pipeline/reporting/stats.py
       - pipeline/reporting/tables.py
+      - pipeline/reporting/timing.py
       - pipeline/robot.py
       - pipeline/runs/__init__.py
       - pipeline/runs/report.py
@@ -426,6 +441,7 @@ stages:
       - pipeline/terrain/generate.py
       - pipeline/terrain/heightfield.py
       - pipeline/terrain/store.py
+      - pipeline/timing.py
       - stages/common.py
       - stages/report.py
     params:
@@ -441,6 +457,8 @@ stages:
       - reports/ablation/runs.csv:
           cache: false
       - reports/ablation/summary.csv:
+          cache: false
+      - reports/timing/summary.md:
           cache: false
     plots:
       - reports/ablation/curves:

@@ -15,15 +15,18 @@ def ablate(
     seed: Annotated[int, typer.Option(help="Training seed.")],
     out: Annotated[Path, typer.Option(help="Folder for the variant's model, training.csv and metrics.json.")],
     checkpoints: Annotated[Path, typer.Option(help="Resumable checkpoints of this variant.")],
+    timing: Annotated[Path | None, typer.Option(
+        help="Wall times of this variant (JSON; default reports/timing/ablate/<variant>.json).")] = None,
     params: ParamsOption = Path("params.yaml"),
     terrain: TerrainFolder = Path("data/terrain"),
 ) -> None:
     """Train the default teacher with one schedule, entropy coefficient and seed at `ablate.total_timesteps`."""
     loaded = load_params_or_exit(params)
     with reported_errors():
-        summary = stage.run(loaded, schedule, ent_coef, seed, terrain, out, checkpoints)
+        timing = timing or Path("reports/timing/ablate") / f"{stage.variant_name(schedule, ent_coef, seed)}.json"
+        summary = stage.run(loaded, schedule, ent_coef, seed, terrain, out, checkpoints, timing)
     typer.echo(
-        f"ablate {summary['variant']}: {summary['timesteps']} steps in {summary['wall_time_s'] / 60:.1f} min, "
+        f"ablate {summary['variant']}: {summary['timesteps']} steps in {summary['timing']['wall_time_s'] / 60:.1f} min, "
         f"final return {summary['final_return']:.1f} (peak {summary['peak_return']:.1f}), "
         f"success on {summary['hardest_level']} {summary['hardest_level_success']:.2f}"
     )

@@ -36,6 +36,12 @@ def _stage_folder(stage: str) -> object:
     return Annotated[Path, typer.Option(f"--{stage}", help=f"Output folder of the {stage} stage.")]
 
 
+def timing_option(stage: str) -> object:
+    """`--timing PATH`: the stage's wall times (default `reports/timing/<stage>.json`), kept out of its other
+    outputs so that those are the same bytes on every rebuild."""
+    return Annotated[Path, typer.Option("--timing", help=f"Wall times of the {stage} stage (JSON).")]
+
+
 TerrainFolder = _stage_folder("terrain")
 TeacherFolder = _stage_folder("teacher")
 RolloutsFolder = _stage_folder("rollouts")

@@ -31,8 +31,10 @@ def report(
         evaluation_metrics=reports / "metrics.json",
         evaluation_run=reports / "evaluation" / "run.json",
         ablation=ablation,
+        timing=reports / "timing",
     )
-    outputs = ReportOutputs(readme=reports / "README.md", figures=reports / "figures", ablation_tables=reports / "ablation")
+    outputs = ReportOutputs(readme=reports / "README.md", figures=reports / "figures", ablation_tables=reports / "ablation",
+                            timing_summary=reports / "timing" / "summary.md")
     with reported_errors():
         path = stage.run(loaded, inputs, outputs)
     typer.echo(f"report: {path}")

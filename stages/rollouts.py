@@ -6,7 +6,7 @@ from typing import Annotated
 import typer
 
 from pipeline.runs import rollouts as stage
-from stages.common import ParamsOption, TeacherFolder, TerrainFolder, load_params_or_exit, reported_errors
+from stages.common import ParamsOption, TeacherFolder, TerrainFolder, load_params_or_exit, reported_errors, timing_option
 
 
 def rollouts(
@@ -16,9 +16,10 @@ def rollouts(
     out: Annotated[Path, typer.Option(help="Folder for the dataset (manifest.json + one .npy per field).")] = Path(
         "data/rollouts"
     ),
+    timing: timing_option("rollouts") = Path("reports/timing/rollouts.json"),
 ) -> None:
     """Run the teacher on every level and store proprio, privileged, teacher action, reward, dones, level, episode."""
     loaded = load_params_or_exit(params)
     with reported_errors():
-        manifest = stage.run(loaded, teacher, terrain, out)
+        manifest = stage.run(loaded, teacher, terrain, out, timing)
     typer.echo(f"rollouts: {manifest['samples']} samples -> {out}")

@@ -7,7 +7,7 @@ import typer
 
 from pipeline.runs import student as stage
 from pipeline.runs.student import StudentOutputs
-from stages.common import ParamsOption, RolloutsFolder, TeacherFolder, TerrainFolder, load_params_or_exit, reported_errors
+from stages.common import ParamsOption, RolloutsFolder, TeacherFolder, TerrainFolder, load_params_or_exit, reported_errors, timing_option
 
 
 def student(
@@ -25,12 +25,13 @@ def student(
     metrics: Annotated[Path, typer.Option(help="Student vs teacher per level (DVC metrics).")] = Path(
         "reports/student/metrics.json"
     ),
+    timing: timing_option("student") = Path("reports/timing/student.json"),
 ) -> None:
     """Clone the teacher from its rollouts, run DAgger rounds, fine-tune with PPO (optional), export, and compare
     with the teacher per level."""
     loaded = load_params_or_exit(params)
     with reported_errors():
-        result = stage.run(loaded, rollouts, teacher, terrain, StudentOutputs(out, log, metrics, finetune_log))
+        result = stage.run(loaded, rollouts, teacher, terrain, StudentOutputs(out, log, metrics, finetune_log, timing))
     for level, row in result["student_vs_teacher"].items():
         ratio = "n/a" if row["distance_ratio"] is None else f"{row['distance_ratio']:.2f}"
         typer.echo(f"  {level:<14} distance ratio {ratio}  fall-rate gap {row['fall_rate_gap']:+.2f}")

@@ -7,7 +7,7 @@ import typer
 
 from pipeline.runs import teacher as stage
 from pipeline.runs.teacher import TeacherOutputs
-from stages.common import ParamsOption, TerrainFolder, load_params_or_exit, reported_errors
+from stages.common import ParamsOption, TerrainFolder, load_params_or_exit, reported_errors, timing_option
 
 
 def teacher(
@@ -25,6 +25,7 @@ def teacher(
     metrics: Annotated[Path, typer.Option(help="Per-level evaluation of the trained teacher (DVC metrics).")] = Path(
         "reports/teacher/metrics.json"
     ),
+    timing: timing_option("teacher") = Path("reports/timing/teacher.json"),
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
     """Train the teacher with PPO (resuming from the last checkpoint of the same configuration), then evaluate
@@ -32,8 +33,8 @@ def teacher(
     loaded = load_params_or_exit(params)
     outputs = TeacherOutputs(model_dir=out, checkpoint_dir=checkpoints, log_csv=log)
     with reported_errors():
-        results = stage.run(loaded, terrain, outputs, metrics, progress)
-    typer.echo(f"teacher: {results['timesteps']} steps in {results['training_wall_time_s'] / 60:.1f} min -> {out}")
+        results = stage.run(loaded, terrain, outputs, metrics, timing, progress)
+    typer.echo(f"teacher: {results['timesteps']} steps in {results['timing']['training_wall_time_s'] / 60:.1f} min -> {out}")
     for level, summary in results["levels"].items():
         typer.echo(
             f"  {level:<14} v {summary['forward_velocity']:5.2f} m/s  falls {summary['fall_rate']:4.2f}  "

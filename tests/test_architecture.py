@@ -18,7 +18,7 @@ LAYERS = (
     ("env",),
     ("scene",),
     ("terrain",),
-    ("seeds",),
+    ("seeds", "timing"),
     ("params", "robot"),
     ("files", "hashing"),
     ("errors",),

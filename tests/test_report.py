@@ -43,7 +43,7 @@ def write_variant(folder: Path, schedule: str, ent_coef: float, seed: int, scale
     rows = training_rows(scale)
     pd.DataFrame(rows).to_csv(folder / name / "training.csv", index=False)
     summary = {"variant": name, "schedule": schedule, "ent_coef": ent_coef, "seed": seed, "timesteps": 768,
-               "wall_time_s": 10.0, **summarize_training(rows), "hardest_level_success": success,
+               **summarize_training(rows), "hardest_level_success": success,
                "mean_success": success, "levels": {level: level_result(10.0 * success, 1 - success)
                                                    for level in LEVEL_NAMES}}
     (folder / name / "metrics.json").write_text(json.dumps(summary))
@@ -59,7 +59,7 @@ def stage_outputs(tmp_path: Path) -> tuple[ReportInputs, ReportOutputs]:
     plt.imsave(reports / "terrain" / "flat.png", np.zeros((4, 4)))
     pd.DataFrame(training_rows(1.0)).to_csv(reports / "teacher" / "training.csv", index=False)
     (reports / "teacher" / "metrics.json").write_text(json.dumps(
-        {"training_wall_time_s": 60.0, "timesteps": 768, "levels": {lvl: level_result(20, 0) for lvl in LEVEL_NAMES}}))
+        {"timesteps": 768, "resumed_from": None, "levels": {lvl: level_result(20, 0) for lvl in LEVEL_NAMES}}))
     pd.DataFrame({"phase": ["bc", "bc", "dagger_1"], "epoch": [1, 2, 3], "train_action_mse": [0.3, 0.2, 0.1],
                   "validation_action_mse": [0.3, 0.25, 0.2]}).to_csv(reports / "student" / "training.csv", index=False)
     pd.DataFrame({"iteration": [1, 2], "timesteps": [32, 64], "episodes": [0, 3], "fall_rate": [np.nan, 0.5],
@@ -67,13 +67,18 @@ def stage_outputs(tmp_path: Path) -> tuple[ReportInputs, ReportOutputs]:
     (reports / "student" / "metrics.json").write_text(json.dumps(
         {"dagger_rounds": 1, "imu": True, "samples": 100, "finetune_timesteps": 64,
          "finetune_kept_timesteps": 32, "finetune_candidates": [{"timesteps": 0, "score": 0.5}, {"timesteps": 32, "score": 0.7},
-                                                                 {"timesteps": 64, "score": 0.6}], "wall_time_s": 30.0}))
+                                                                 {"timesteps": 64, "score": 0.6}]}))
     (reports / "metrics.json").write_text(json.dumps(evaluation()))
     (reports / "evaluation" / "run.json").write_text(json.dumps(
-        {"wall_time_s": 5.0, "episodes": 4, "seed": 1, "recording_bytes": {"teacher_flat.rrd": 1_500_000}}))
+        {"episodes": 4, "seed": 1, "recordings": ["teacher_flat.rrd"]}))
+    (reports / "timing" / "ablate").mkdir(parents=True)
+    (reports / "timing" / "teacher.json").write_text(json.dumps({"wall_time_s": 70.0, "training_wall_time_s": 60.0}))
+    (reports / "timing" / "evaluate.json").write_text(json.dumps(
+        {"wall_time_s": 5.0, "recording_bytes": {"teacher_flat.rrd": 1_500_000}}))
+    (reports / "timing" / "ablate" / "fixed-ent0.0-seed0.json").write_text(json.dumps({"wall_time_s": 600.0}))
     rollouts = tmp_path / "rollouts"
     rollouts.mkdir()
-    (rollouts / "manifest.json").write_text(json.dumps({"samples": 96, "wall_time_s": 3.0}))
+    (rollouts / "manifest.json").write_text(json.dumps({"samples": 96}))
     ablation = tmp_path / "ablate"
     for schedule, scale in (("fixed", 1.0), ("adaptive", 2.0)):
         for ent_coef, success in ((0.0, 0.25), (0.01, 0.75)):
@@ -82,8 +87,10 @@ def stage_outputs(tmp_path: Path) -> tuple[ReportInputs, ReportOutputs]:
     inputs = ReportInputs(reports / "terrain", reports / "teacher" / "training.csv",
                           reports / "teacher" / "metrics.json", rollouts / "manifest.json",
                           reports / "student" / "training.csv", reports / "student" / "metrics.json",
-                          reports / "student" / "finetune.csv", reports / "metrics.json", reports / "evaluation" / "run.json", ablation)
-    return inputs, ReportOutputs(reports / "README.md", reports / "figures", reports / "ablation")
+                          reports / "student" / "finetune.csv", reports / "metrics.json", reports / "evaluation" / "run.json", ablation,
+                          reports / "timing")
+    return inputs, ReportOutputs(reports / "README.md", reports / "figures", reports / "ablation",
+                                 reports / "timing" / "summary.md")
 
 
 def test_report_renders_tables_figures_and_verdicts(stage_outputs):

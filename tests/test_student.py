@@ -132,7 +132,7 @@ def tiny_run(tmp_path_factory) -> tuple[Path, object]:
     params = validate_params(TINY_PARAMS)
     build_terrains(params.terrain, TerrainOutputs(root / "terrain", root / "previews", root / "t.rrd"))
     train_teacher(params, root / "terrain", TeacherOutputs(root / "teacher", root / "ckpt", root / "t.csv"), False)
-    run_rollouts(params, root / "teacher", root / "terrain", root / "rollouts")
+    run_rollouts(params, root / "teacher", root / "terrain", root / "rollouts", root / "rollouts_timing.json")
     return root, params
 
 
@@ -141,7 +141,8 @@ def test_tiny_rollouts_and_student_end_to_end(tiny_run):
     data, manifest = load_rollouts(root / "rollouts")
     assert data.proprio.shape == (12, 8, 44) and data.privileged.shape[-1] == 86
     assert sorted(set(data.level.tolist())) == [0, 1, 2, 3] and np.all(np.abs(data.action) <= 1)
-    outputs = StudentOutputs(root / "student", root / "student.csv", root / "metrics.json", root / "finetune.csv")
+    outputs = StudentOutputs(root / "student", root / "student.csv", root / "metrics.json", root / "finetune.csv",
+                             root / "student_timing.json")
     metrics = run_student(params, root / "rollouts", root / "teacher", root / "terrain", outputs)
     assert set(metrics["student_vs_teacher"]) == {"flat", "gentle_slopes", "steep_slopes", "hills_rough"}
     for name in ("student.pt", "student_script.pt", "normalization.json"):
@@ -168,7 +169,8 @@ def test_student_refuses_rollouts_of_another_teacher(tiny_run, tmp_path: Path):
     manifest = json.loads((tmp_path / "rollouts" / "manifest.json").read_text())
     manifest["teacher_model_hash"] = "0" * 16
     (tmp_path / "rollouts" / "manifest.json").write_text(json.dumps(manifest))
-    outputs = StudentOutputs(tmp_path / "student", tmp_path / "s.csv", tmp_path / "m.json", tmp_path / "f.csv")
+    outputs = StudentOutputs(tmp_path / "student", tmp_path / "s.csv", tmp_path / "m.json", tmp_path / "f.csv",
+                             tmp_path / "t.json")
     with pytest.raises(DatasetError, match="recorded with another teacher"):
         run_student(params, tmp_path / "rollouts", root / "teacher", root / "terrain", outputs)
 

@@ -109,7 +109,8 @@ def test_tiny_training_writes_outputs_and_resumes(tiny_terrain: Path, tmp_path: 
         assert (tmp_path / "model" / name).is_file()
     rows = read_log(tmp_path / "training.csv")
     assert len(rows) == 4  # 256 steps / (4 robots x 16 steps)
-    for column in ("timesteps", "wall_time", "mean_return", "fall_rate", "forward_velocity", "value_loss",
+    assert "wall_time" not in rows[-1], "wall times live in the timing file, not the declared log"
+    for column in ("timesteps", "mean_return", "fall_rate", "forward_velocity", "value_loss",
                    "explained_variance", "entropy_loss", "learning_rate", "approx_kl", "level_flat",
                    "term_forward_velocity", "episode_length"):
         assert column in rows[-1]

@@ -11,7 +11,7 @@ from pipeline.teacher.variants import SUMMARY_FILE
 from pipeline.teacher.train import read_log
 from pipeline.errors import PipelineError
 
-RUN_COLUMNS = ("variant", "schedule", "ent_coef", "seed", "timesteps", "wall_time_s", "peak_return",
+RUN_COLUMNS = ("variant", "schedule", "ent_coef", "seed", "timesteps", "peak_return",
                "final_return", "final_value_loss", "final_learning_rate", "hardest_level_success", "mean_success")
 COMPARED = ("peak_return", "final_return", "final_value_loss", "hardest_level_success", "mean_success",
             "hardest_level_distance", "mean_distance")

@@ -13,16 +13,19 @@ from pipeline.teacher.policy import TeacherPolicy
 from pipeline.teacher.train import TeacherOutputs, read_log, train_teacher
 from pipeline.teacher.variants import SUMMARY_FILE, summarize_training, variant_name, variant_params
 from pipeline.terrain.store import load_terrains
+from pipeline.timing import StageClock
 
 
 def run(
-    params: Params, schedule: str, ent_coef: float, seed: int, terrain_dir: Path, out: Path, checkpoints: Path
+    params: Params, schedule: str, ent_coef: float, seed: int, terrain_dir: Path, out: Path, checkpoints: Path,
+    timing: Path,
 ) -> dict:
-    """Train and evaluate one variant; write `out/model`, `out/training.csv` and `out/metrics.json`."""
+    """Train and evaluate one variant; write `out/model`, `out/training.csv`, `out/metrics.json` and `timing`."""
+    clock = StageClock()
     variant = variant_params(params, schedule, ent_coef, seed)
     out = Path(out)
-    ensure_writable(folders=(out, checkpoints))
     eval_terrains = load_terrains(terrain_dir, "eval")  # read now: a damaged file must not wait for training
+    ensure_writable(files=(timing,), folders=(out, checkpoints))
     manifest = train_teacher(
         variant, terrain_dir, TeacherOutputs(out / "model", checkpoints, out / "training.csv"), show_progress=False
     )
@@ -36,7 +39,6 @@ def run(
         "ent_coef": ent_coef,
         "seed": seed,
         "timesteps": manifest["timesteps"],
-        "wall_time_s": manifest["wall_time_s"],
         **summarize_training(read_log(out / "training.csv")),
         "hardest_level": LEVEL_NAMES[-1],
         "hardest_level_success": levels[LEVEL_NAMES[-1]]["success_rate"],
@@ -44,4 +46,4 @@ def run(
         "levels": levels,
     }
     atomic_write_text(out / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
-    return summary
+    return {**summary, "timing": clock.write(timing, training_wall_time_s=manifest["wall_time_s"])}

@@ -1,7 +1,6 @@
 """The work of the `evaluate` stage: teacher and student on every evaluation level, metrics and recordings."""
 
 import json
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,6 +17,7 @@ from pipeline.params import LEVEL_NAMES, Params
 from pipeline.reporting.tables import fmt, markdown_table, percent
 from pipeline.scene import build_scene
 from pipeline.terrain.store import TerrainSet, load_terrains
+from pipeline.timing import StageClock
 from pipeline.viz.episode import record_episode
 
 POLICIES = ("teacher", "student")
@@ -33,7 +33,9 @@ class EvaluateOutputs:
     table_markdown: Path
     """The main columns as a Markdown table."""
     run_json: Path
-    """Wall time, episodes, seeds and recording sizes."""
+    """Episodes, seed and the recordings written."""
+    timing: Path
+    """Wall time and recording sizes (see pipeline/timing.py)."""
     recordings: Path | None
     """Folder for `<policy>_<level>.rrd`; None: no recordings."""
 
@@ -80,12 +82,13 @@ def recording_path(folder: Path, policy: str, level: str) -> Path:
 def run(params: Params, teacher_dir: Path, student_dir: Path, terrain_dir: Path, outputs: EvaluateOutputs) -> dict:
     """Evaluate both policies on every level; write metrics, tables and (optionally) recordings."""
     torch.set_num_threads(1)  # beside the simulation threads on small machines (see pipeline/teacher/train.py)
-    started = time.time()
+    clock = StageClock()
     settings = params.evaluate
-    ensure_writable(files=(outputs.metrics_json, outputs.table_csv, outputs.table_markdown, outputs.run_json),
-                    folders=(outputs.recordings,) if outputs.recordings is not None else ())
     terrains = load_terrains(terrain_dir, "eval")
     teacher = TeacherPolicy(teacher_dir, deterministic=True)
+    ensure_writable(files=(outputs.metrics_json, outputs.table_csv, outputs.table_markdown, outputs.run_json,
+                           outputs.timing),
+                    folders=(outputs.recordings,) if outputs.recordings is not None else ())
     results: dict[str, dict[str, dict]] = {name: {} for name in POLICIES}
     sizes: dict[str, int] = {}
     if outputs.recordings is not None:
@@ -106,10 +109,9 @@ def run(params: Params, teacher_dir: Path, student_dir: Path, terrain_dir: Path,
     table = metrics_frame(results)
     atomic_write_text(outputs.table_csv, table.to_csv(index=False))
     atomic_write_text(outputs.table_markdown, metrics_markdown(results))
-    run = {"wall_time_s": round(time.time() - started, 1), "episodes": settings.episodes, "seed": settings.seed,
-           "recording_bytes": sizes}
+    run = {"episodes": settings.episodes, "seed": settings.seed, "recordings": sorted(sizes)}
     atomic_write_text(outputs.run_json, json.dumps(run, indent=2) + "\n")
-    return {"metrics": results, "run": run}
+    return {"metrics": results, "run": run, "timing": clock.write(outputs.timing, recording_bytes=sizes)}
 
 
 def metrics_frame(results: dict[str, dict[str, dict]]) -> pd.DataFrame:

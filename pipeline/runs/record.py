@@ -19,10 +19,10 @@ def run(params: Params, policy: str, level: str, teacher_dir: Path, student_dir:
         out: Path) -> EpisodeTrace:
     """Run the first evaluation episode of `policy` on `level` (the seed `quadrl evaluate` uses), record it to
     `out` and return its trace."""
-    ensure_writable(files=(out,))
     terrains = load_terrains(terrain_dir, "eval")
     torch.set_num_threads(1)
     teacher = TeacherPolicy(teacher_dir) if policy == "teacher" else None
+    ensure_writable(files=(out,))
     _, traces = evaluate_policy_on_level(policy, teacher, student_dir, params, terrains, level, episodes=1)
     record_episode(out, traces[0], terrains.levels[level], build_scene(terrains.levels[level]),
                    f"{policy} on {level}", params.evaluate.recording_mesh_vertices)

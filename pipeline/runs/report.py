@@ -10,6 +10,7 @@ from pipeline.params import Params
 from pipeline.reporting import ablation, claims, figures
 from pipeline.reporting.inputs import read_evaluation, read_stage_csv, read_stage_json
 from pipeline.reporting.readme import ReportData, render_readme
+from pipeline.reporting.timing import timing_summary
 
 
 @dataclass(frozen=True)
@@ -25,6 +26,8 @@ class ReportInputs:
     evaluation_metrics: Path
     evaluation_run: Path
     ablation: Path
+    timing: Path
+    """The folder of the stages' timing files (`<stage>.json`, `ablate/<variant>.json`)."""
 
 
 @dataclass(frozen=True)
@@ -33,16 +36,17 @@ class ReportOutputs:
     figures: Path
     ablation_tables: Path
     """runs.csv, summary.csv and curves/<schedule>-ent<c2>.csv (DVC plots)."""
+    timing_summary: Path
+    """The wall times of every stage, as Markdown."""
 
 
 def run(params: Params, inputs: ReportInputs, outputs: ReportOutputs) -> Path:
     """Write the figures, the ablation tables and the README; return the README's path."""
-    ensure_writable(files=(outputs.readme,), folders=(outputs.figures, outputs.ablation_tables))
     teacher_log = read_stage_csv(inputs.teacher_log, ("timesteps", "mean_return", "forward_velocity", "fall_rate"))
     student_log = read_stage_csv(inputs.student_log, ("train_action_mse",))
     finetune_log = read_stage_csv(inputs.student_finetune_log, ("timesteps", "fall_rate", "distance", "episodes"),
                                   empty_ok=True)
-    teacher_metrics = read_stage_json(inputs.teacher_metrics, ("timesteps", "training_wall_time_s", "levels"))
+    teacher_metrics = read_stage_json(inputs.teacher_metrics, ("timesteps", "levels"))
     student_metrics = read_stage_json(inputs.student_metrics, (
         "dagger_rounds", "imu", "samples", "finetune_timesteps", "finetune_kept_timesteps", "finetune_candidates"))
     rollouts = read_stage_json(inputs.rollouts_manifest, ("samples",))
@@ -52,6 +56,7 @@ def run(params: Params, inputs: ReportInputs, outputs: ReportOutputs) -> Path:
     runs = ablation.load_runs(inputs.ablation, expected)
     summary = ablation.summarize_runs(runs)
     curves = ablation.training_curves(runs)
+    ensure_writable(files=(outputs.readme, outputs.timing_summary), folders=(outputs.figures, outputs.ablation_tables))
     _write_ablation_tables(outputs.ablation_tables, runs, summary, curves)
 
     base = outputs.readme.parent
@@ -69,6 +74,7 @@ def run(params: Params, inputs: ReportInputs, outputs: ReportOutputs) -> Path:
     data = ReportData(params, teacher_metrics, student_metrics, rollouts, evaluation, evaluation_run, runs, summary,
                       verdicts, inputs.terrain_previews, links)
     atomic_write_text(outputs.readme, render_readme(data, base))
+    atomic_write_text(outputs.timing_summary, timing_summary(inputs.timing) + "\n")
     return outputs.readme
 
 

@@ -1,6 +1,5 @@
 """The work of the `rollouts` stage: the trained teacher on every level of the training terrains."""
 
-import time
 from pathlib import Path
 
 import torch
@@ -14,18 +13,21 @@ from pipeline.student.collect import collect_all_levels, robots_per_level
 from pipeline.student.dataset import save_rollouts
 from pipeline.teacher.policy import TeacherPolicy, teacher_model_hash
 from pipeline.terrain.store import load_terrains
+from pipeline.timing import StageClock
 
 
-def run(params: Params, teacher_dir: Path, terrain_dir: Path, out: Path) -> dict:
-    """Record the teacher on every level of the training terrains; return the manifest."""
+def run(params: Params, teacher_dir: Path, terrain_dir: Path, out: Path, timing: Path) -> dict:
+    """Record the teacher on every level of the training terrains; write the dataset and `timing`; return the
+    manifest."""
     torch.set_num_threads(1)
-    started = time.time()
     settings = params.rollouts
-    ensure_writable(folders=(out,))
+    clock = StageClock()
     env_params = params.env
     teacher = TeacherPolicy(teacher_dir, deterministic=settings.deterministic)
+    terrains = load_terrains(terrain_dir, "train")
+    ensure_writable(files=(timing,), folders=(out,))
     rollouts = collect_all_levels(
-        env_params, load_terrains(terrain_dir, "train"), robots_per_level(settings.num_envs, {}), settings.steps_per_level,
+        env_params, terrains, robots_per_level(settings.num_envs, {}), settings.steps_per_level,
         seed_for(params, "rollouts.collection"), teacher,
     )
     metadata = {
@@ -34,6 +36,7 @@ def run(params: Params, teacher_dir: Path, terrain_dir: Path, out: Path) -> dict
         "teacher_model_hash": teacher_model_hash(teacher_dir),
         "samples": rollouts.num_samples,
         "fall_rate_per_step": float(rollouts.terminated.mean()),
-        "wall_time_s": round(time.time() - started, 1),
     }
-    return save_rollouts(out, rollouts, metadata)
+    manifest = save_rollouts(out, rollouts, metadata)
+    clock.write(timing)
+    return manifest

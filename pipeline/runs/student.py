@@ -1,7 +1,6 @@
 """The work of the `student` stage: behaviour cloning, DAgger, PPO fine-tuning, export, comparison."""
 
 import json
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,6 +28,7 @@ from pipeline.student.train import Dataset, StudentDriver, StudentTrainer, build
 from pipeline.teacher.policy import TeacherPolicy, teacher_model_hash
 from pipeline.teacher.train import write_log
 from pipeline.terrain.store import TerrainSet, load_terrains
+from pipeline.timing import StageClock
 
 def print_phase(row: dict, visited: Rollouts | None = None) -> None:
     """One progress line after behaviour cloning and after each DAgger round."""
@@ -48,6 +48,8 @@ class StudentOutputs:
     log_csv: Path
     metrics: Path
     finetune_csv: Path
+    timing: Path
+    """Wall times of the stage (see pipeline/timing.py)."""
     """One row per PPO iteration of the fine-tuning (empty when `student.finetune.timesteps` is 0)."""
 
 
@@ -110,7 +112,6 @@ class StudentInputs:
 def load_inputs(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_dir: Path,
                 outputs: StudentOutputs) -> StudentInputs:
     """Read and check every input, and check that every output can be written, before the expensive work."""
-    ensure_writable(files=(outputs.log_csv, outputs.metrics, outputs.finetune_csv), folders=(outputs.model_dir,))
     layout = ObservationLayout(params.env.observation)
     rollouts, manifest = load_rollouts(rollouts_dir, expected_layout=layout.as_dict())
     if manifest["teacher_model_hash"] != teacher_model_hash(teacher_dir):
@@ -118,8 +119,11 @@ def load_inputs(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_d
             f"{rollouts_dir}: recorded with another teacher (model hash {manifest['teacher_model_hash']}, "
             f"current {teacher_model_hash(teacher_dir)}); rerun `quadrl rollouts`"
         )
-    return StudentInputs(rollouts, TeacherPolicy(teacher_dir, deterministic=True),
-                         load_terrains(terrain_dir, "train"), load_terrains(terrain_dir, "eval"))
+    inputs = StudentInputs(rollouts, TeacherPolicy(teacher_dir, deterministic=True),
+                           load_terrains(terrain_dir, "train"), load_terrains(terrain_dir, "eval"))
+    ensure_writable(files=(outputs.log_csv, outputs.metrics, outputs.finetune_csv, outputs.timing),
+                    folders=(outputs.model_dir,))
+    return inputs
 
 
 def imitate(params: Params, inputs: StudentInputs) -> tuple[StudentNetwork, StudentTrainer, Dataset]:
@@ -151,7 +155,7 @@ def run(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_dir: Path
     """Behaviour cloning, DAgger, PPO fine-tuning with candidate selection, export, and the per-level
     comparison with the teacher."""
     torch.set_num_threads(1)
-    started = time.time()
+    clock = StageClock()
     settings = params.student
     inputs = load_inputs(params, rollouts_dir, teacher_dir, terrain_dir, outputs)
     network, trainer, dataset = imitate(params, inputs)
@@ -168,6 +172,6 @@ def run(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_dir: Path
                "dagger_rounds": settings.dagger_rounds, "imu": settings.imu,
                "samples": int(sum(seg.num_samples for seg in dataset.segments)),
                "finetune_timesteps": tuned.trained_timesteps, "finetune_kept_timesteps": tuned.kept_timesteps,
-               "finetune_candidates": tuned.candidates, "wall_time_s": round(time.time() - started, 1)}
+               "finetune_candidates": tuned.candidates}
     atomic_write_text(outputs.metrics, json.dumps(metrics, indent=2) + "\n")
-    return metrics
+    return {**metrics, "timing": clock.write(outputs.timing)}

@@ -10,19 +10,24 @@ from pipeline.seeds import seed_for
 from pipeline.teacher.policy import TeacherPolicy
 from pipeline.teacher.train import TeacherOutputs, train_teacher
 from pipeline.terrain.store import load_terrains
+from pipeline.timing import StageClock
 
 
-def run(params: Params, terrain_dir: Path, outputs: TeacherOutputs, metrics: Path, show_progress: bool = True) -> dict:
+def run(params: Params, terrain_dir: Path, outputs: TeacherOutputs, metrics: Path, timing: Path,
+        show_progress: bool = True) -> dict:
     """Train (or resume) the teacher, evaluate it with `teacher.eval_episodes` per level on the evaluation
-    terrains, write `metrics` (training wall time, steps, per-level summaries) and return what it wrote."""
-    ensure_writable(files=(outputs.log_csv, metrics), folders=(outputs.model_dir, outputs.checkpoint_dir))
+    terrains, write `metrics` (steps, whether it resumed, per-level summaries) and `timing` (wall times);
+    return both."""
+    clock = StageClock()
     eval_terrains = load_terrains(terrain_dir, "eval")  # read now: a damaged file must not wait for training
+    ensure_writable(files=(outputs.log_csv, metrics, timing), folders=(outputs.model_dir, outputs.checkpoint_dir))
     manifest = train_teacher(params, terrain_dir, outputs, show_progress)
     levels = evaluate_levels(
         TeacherPolicy(outputs.model_dir), params.env, eval_terrains, params.teacher.eval_episodes,
         seed=seed_for(params, "teacher.evaluation"),
     )
-    results = {"training_wall_time_s": manifest["wall_time_s"], "timesteps": manifest["timesteps"],
-               "resumed_from": manifest["resumed_from"], "levels": levels}
+    results = {"timesteps": manifest["timesteps"], "resumed_from": manifest["resumed_from"], "levels": levels}
     atomic_write_text(metrics, json.dumps(results, indent=2) + "\n")
-    return results
+    times = clock.write(timing, training_wall_time_s=manifest["wall_time_s"],
+                        this_run_training_wall_time_s=manifest["this_run_wall_time_s"])
+    return {**results, "timing": times}

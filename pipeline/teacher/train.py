@@ -56,8 +56,15 @@ def teacher_config_hash(params: Params, terrain_metadata: dict) -> str:
     )
 
 
-def write_log(path: Path, rows: list[dict]) -> None:
-    """The training log as CSV (atomically)."""
+WALL_TIME_COLUMNS = ("wall_time",)
+"""Log columns that hold wall times: kept in checkpoints (a resumed run continues the clock), left out of
+the declared logs (see pipeline/timing.py)."""
+
+
+def write_log(path: Path, rows: list[dict], with_wall_time: bool = False) -> None:
+    """The training log as CSV (atomically), without its wall-time columns unless `with_wall_time`."""
+    if not with_wall_time:
+        rows = [{k: v for k, v in row.items() if k not in WALL_TIME_COLUMNS} for row in rows]
     if not rows:
         atomic_write_text(path, "")
         return
@@ -83,7 +90,8 @@ def _save_model_files(model: AdaptivePPO, normalizer: VecNormalize, folder: Path
 
 def train_teacher(params: Params, terrain_dir: Path, outputs: TeacherOutputs, show_progress: bool = True) -> dict:
     """Train the teacher (resuming a killed run of the same configuration; a finished one is never resumed);
-    write the model, normalizer, manifest and log. Returns the manifest. A second process training into the
+    write the model, normalizer, manifest and log. Returns the manifest with the wall times (which
+    the written manifest leaves out). A second process training into the
     same checkpoint folder is refused."""
     with exclusive_lock(Path(outputs.checkpoint_dir) / LOCK_FILE, f"the teacher checkpoint folder {outputs.checkpoint_dir}"):
         return _train(params, terrain_dir, outputs, show_progress)
@@ -112,7 +120,7 @@ def _train(params: Params, terrain_dir: Path, outputs: TeacherOutputs, show_prog
     def checkpoint(monitor: TrainingMonitor) -> None:
         def write(folder: Path) -> None:
             _save_model_files(model, normalizer, folder)
-            write_log(folder / "log.csv", monitor.rows)
+            write_log(folder / "log.csv", monitor.rows, with_wall_time=True)
 
         store.save(monitor.num_timesteps, write, {"wall_time": monitor.wall_time})
 
@@ -141,8 +149,6 @@ def _train(params: Params, terrain_dir: Path, outputs: TeacherOutputs, show_prog
     manifest = {
         "config_hash": digest,
         "timesteps": int(model.num_timesteps),
-        "wall_time_s": round(monitor.wall_time if remaining > 0 else offset, 1),
-        "this_run_wall_time_s": round(time.perf_counter() - start, 1),
         "resumed_from": resumed.timesteps if resumed else None,
         "observation_layout": layout.as_dict(),
         "observation_groups": list(layout.groups),
@@ -150,4 +156,5 @@ def _train(params: Params, terrain_dir: Path, outputs: TeacherOutputs, show_prog
         "num_envs": env.num_envs,
     }
     atomic_write_text(outputs.model_dir / MANIFEST_FILE, json.dumps(manifest, indent=2) + "\n")
-    return manifest
+    return {**manifest, "wall_time_s": round(monitor.wall_time if remaining > 0 else offset, 1),
+            "this_run_wall_time_s": round(time.perf_counter() - start, 1)}
