@@ -6,10 +6,13 @@
 
   Units: metres, kilograms, kg*m^2, radians, newton-metres.
 
+  Every inertial element gives its principal moments (diaginertia) with the quaternion of the
+  principal axes in the body frame (quat, w x y z), as the facts list them: without the quat the
+  moments would lie along the body's own axes (for the base: roll and yaw swapped).
+
   Choices that differ from Menagerie, for simulation speed in RL:
     * pyramidal friction cone, impratio 1, timestep 5 ms, few solver iterations;
     * one geom set for collision and display (collision geoms carry rgba);
-    * inertias are diagonal in the body frame (Menagerie rotates them to principal axes);
     * robot geoms have contype=1 conaffinity=0: no self-collision, they collide only with
       geoms that have conaffinity=1 (the terrain, contype=0 conaffinity=1);
     * feet use condim 3 (sliding friction only, about 15% faster than condim 6 while
@@ -80,7 +83,8 @@
   <worldbody>
     <body name="base" pos="0 0 0.445" childclass="go2">
       <inertial pos="0.021112 0 -0.005366" mass="6.921"
-                diaginertia="0.107027 0.0980771 0.0244531"/>
+                diaginertia="0.107027 0.0980771 0.0244531"
+                quat="-0.000543471 0.713435 -0.00173769 0.700719"/>
       <freejoint name="root"/>
       <geom name="base_box" type="box" size="0.1881 0.04675 0.057" rgba="0.22 0.22 0.24 1"/>
       <geom name="head" type="cylinder" size="0.05 0.045" pos="0.285 0 0.01"
@@ -92,17 +96,20 @@
       <!-- ===== FL leg (front left) ===== -->
       <body name="FL_hip" pos="0.1934 0.0465 0">
         <inertial pos="-0.0054 0.00194 -0.000105" mass="0.678"
-                  diaginertia="0.00088403 0.000596003 0.000479967"/>
+                  diaginertia="0.00088403 0.000596003 0.000479967"
+                  quat="0.497014 0.499245 0.505462 0.498237"/>
         <joint name="FL_hip_joint" class="hip"/>
         <geom name="FL_hip_geom" class="hip" pos="0 0.08 0"/>
         <body name="FL_thigh" pos="0 0.0955 0">
           <inertial pos="-0.00374 -0.0223 -0.0327" mass="1.152"
-                    diaginertia="0.00594973 0.00584149 0.000878787"/>
+                    diaginertia="0.00594973 0.00584149 0.000878787"
+                    quat="0.829533 0.0847635 -0.0200632 0.551623"/>
           <joint name="FL_thigh_joint" class="front_thigh"/>
           <geom name="FL_thigh_geom" class="thigh"/>
           <body name="FL_calf" pos="0 0 -0.213">
             <inertial pos="0.00629595 -0.000622121 -0.141417" mass="0.241352"
-                      diaginertia="0.0014901 0.00146356 5.31397e-05"/>
+                      diaginertia="0.0014901 0.00146356 5.31397e-05"
+                      quat="0.710672 0.00154099 -0.00450087 0.703508"/>
             <joint name="FL_calf_joint" class="calf"/>
             <geom name="FL_calf_geom" class="calf_upper"/>
             <geom name="FL_calf_lower_geom" class="calf_lower"/>
@@ -114,17 +121,20 @@
       <!-- ===== FR leg (front right) ===== -->
       <body name="FR_hip" pos="0.1934 -0.0465 0">
         <inertial pos="-0.0054 -0.00194 -0.000105" mass="0.678"
-                  diaginertia="0.00088403 0.000596003 0.000479967"/>
+                  diaginertia="0.00088403 0.000596003 0.000479967"
+                  quat="0.498237 0.505462 0.499245 0.497014"/>
         <joint name="FR_hip_joint" class="hip"/>
         <geom name="FR_hip_geom" class="hip" pos="0 -0.08 0"/>
         <body name="FR_thigh" pos="0 -0.0955 0">
           <inertial pos="-0.00374 0.0223 -0.0327" mass="1.152"
-                    diaginertia="0.00594973 0.00584149 0.000878787"/>
+                    diaginertia="0.00594973 0.00584149 0.000878787"
+                    quat="0.551623 -0.0200632 0.0847635 0.829533"/>
           <joint name="FR_thigh_joint" class="front_thigh"/>
           <geom name="FR_thigh_geom" class="thigh"/>
           <body name="FR_calf" pos="0 0 -0.213">
             <inertial pos="0.00629595 0.000622121 -0.141417" mass="0.241352"
-                      diaginertia="0.0014901 0.00146356 5.31397e-05"/>
+                      diaginertia="0.0014901 0.00146356 5.31397e-05"
+                      quat="0.703508 -0.00450087 0.00154099 0.710672"/>
             <joint name="FR_calf_joint" class="calf"/>
             <geom name="FR_calf_geom" class="calf_upper"/>
             <geom name="FR_calf_lower_geom" class="calf_lower"/>
@@ -136,17 +146,20 @@
       <!-- ===== RL leg (rear left) ===== -->
       <body name="RL_hip" pos="-0.1934 0.0465 0">
         <inertial pos="0.0054 0.00194 -0.000105" mass="0.678"
-                  diaginertia="0.00088403 0.000596003 0.000479967"/>
+                  diaginertia="0.00088403 0.000596003 0.000479967"
+                  quat="0.505462 0.498237 0.497014 0.499245"/>
         <joint name="RL_hip_joint" class="hip"/>
         <geom name="RL_hip_geom" class="hip" pos="0 0.08 0"/>
         <body name="RL_thigh" pos="0 0.0955 0">
           <inertial pos="-0.00374 -0.0223 -0.0327" mass="1.152"
-                    diaginertia="0.00594973 0.00584149 0.000878787"/>
+                    diaginertia="0.00594973 0.00584149 0.000878787"
+                    quat="0.829533 0.0847635 -0.0200632 0.551623"/>
           <joint name="RL_thigh_joint" class="rear_thigh"/>
           <geom name="RL_thigh_geom" class="thigh"/>
           <body name="RL_calf" pos="0 0 -0.213">
             <inertial pos="0.00629595 -0.000622121 -0.141417" mass="0.241352"
-                      diaginertia="0.0014901 0.00146356 5.31397e-05"/>
+                      diaginertia="0.0014901 0.00146356 5.31397e-05"
+                      quat="0.710672 0.00154099 -0.00450087 0.703508"/>
             <joint name="RL_calf_joint" class="calf"/>
             <geom name="RL_calf_geom" class="calf_upper"/>
             <geom name="RL_calf_lower_geom" class="calf_lower"/>
@@ -158,17 +171,20 @@
       <!-- ===== RR leg (rear right) ===== -->
       <body name="RR_hip" pos="-0.1934 -0.0465 0">
         <inertial pos="0.0054 -0.00194 -0.000105" mass="0.678"
-                  diaginertia="0.00088403 0.000596003 0.000479967"/>
+                  diaginertia="0.00088403 0.000596003 0.000479967"
+                  quat="0.499245 0.497014 0.498237 0.505462"/>
         <joint name="RR_hip_joint" class="hip"/>
         <geom name="RR_hip_geom" class="hip" pos="0 -0.08 0"/>
         <body name="RR_thigh" pos="0 -0.0955 0">
           <inertial pos="-0.00374 0.0223 -0.0327" mass="1.152"
-                    diaginertia="0.00594973 0.00584149 0.000878787"/>
+                    diaginertia="0.00594973 0.00584149 0.000878787"
+                    quat="0.551623 -0.0200632 0.0847635 0.829533"/>
           <joint name="RR_thigh_joint" class="rear_thigh"/>
           <geom name="RR_thigh_geom" class="thigh"/>
           <body name="RR_calf" pos="0 0 -0.213">
             <inertial pos="0.00629595 0.000622121 -0.141417" mass="0.241352"
-                      diaginertia="0.0014901 0.00146356 5.31397e-05"/>
+                      diaginertia="0.0014901 0.00146356 5.31397e-05"
+                      quat="0.703508 -0.00450087 0.00154099 0.710672"/>
             <joint name="RR_calf_joint" class="calf"/>
             <geom name="RR_calf_geom" class="calf_upper"/>
             <geom name="RR_calf_lower_geom" class="calf_lower"/>

@@ -156,6 +156,75 @@ def test_joint_ranges_and_torque_limits_match_facts(model):
     np.testing.assert_allclose(model.dof_armature[dof], 0.01)
 
 
+# Mass properties from the facts: principal moments (kg*m^2) and the principal axes' quaternion (w x y z) in
+# the body frame. Left and right legs mirror each other.
+_HIP_MOMENTS = (0.00088403, 0.000596003, 0.000479967)
+_THIGH_MOMENTS = (0.00594973, 0.00584149, 0.000878787)
+_CALF_MOMENTS = (0.0014901, 0.00146356, 5.31397e-05)
+_LEFT_THIGH_QUAT = (0.829533, 0.0847635, -0.0200632, 0.551623)
+_RIGHT_THIGH_QUAT = (0.551623, -0.0200632, 0.0847635, 0.829533)
+_LEFT_CALF_QUAT = (0.710672, 0.00154099, -0.00450087, 0.703508)
+_RIGHT_CALF_QUAT = (0.703508, -0.00450087, 0.00154099, 0.710672)
+FACT_INERTIA = {
+    "base": ((0.107027, 0.0980771, 0.0244531), (-0.000543471, 0.713435, -0.00173769, 0.700719)),
+    "FL_hip": (_HIP_MOMENTS, (0.497014, 0.499245, 0.505462, 0.498237)),
+    "FR_hip": (_HIP_MOMENTS, (0.498237, 0.505462, 0.499245, 0.497014)),
+    "RL_hip": (_HIP_MOMENTS, (0.505462, 0.498237, 0.497014, 0.499245)),
+    "RR_hip": (_HIP_MOMENTS, (0.499245, 0.497014, 0.498237, 0.505462)),
+    "FL_thigh": (_THIGH_MOMENTS, _LEFT_THIGH_QUAT),
+    "RL_thigh": (_THIGH_MOMENTS, _LEFT_THIGH_QUAT),
+    "FR_thigh": (_THIGH_MOMENTS, _RIGHT_THIGH_QUAT),
+    "RR_thigh": (_THIGH_MOMENTS, _RIGHT_THIGH_QUAT),
+    "FL_calf": (_CALF_MOMENTS, _LEFT_CALF_QUAT),
+    "RL_calf": (_CALF_MOMENTS, _LEFT_CALF_QUAT),
+    "FR_calf": (_CALF_MOMENTS, _RIGHT_CALF_QUAT),
+    "RR_calf": (_CALF_MOMENTS, _RIGHT_CALF_QUAT),
+}
+# The whole robot's roll, pitch and yaw moments about its centre of mass at the home pose (the inertia issue:
+# about 0.173 / 0.483 / 0.534 kg*m^2; with the moments on the body axes it was 0.255 / 0.483 / 0.451).
+HOME_ROLL_PITCH_YAW = (0.173, 0.483, 0.534)  # kg*m^2
+
+
+def _rotation(quat) -> np.ndarray:
+    q = np.asarray(quat, dtype=float)
+    matrix = np.zeros(9)
+    mujoco.mju_quat2Mat(matrix, q / np.linalg.norm(q))
+    return matrix.reshape(3, 3)
+
+
+def _body_frame_inertia(moments, quat) -> np.ndarray:
+    """3x3 inertia tensor about the body's centre of mass, in the body frame: R diag(moments) R^T."""
+    rotation = _rotation(quat)
+    return rotation @ np.diag(moments) @ rotation.T
+
+
+def test_every_body_inertia_tensor_matches_the_facts_in_its_body_frame(model):
+    assert len(FACT_INERTIA) == model.nbody - 1
+    for name, (moments, quat) in FACT_INERTIA.items():
+        body = model.body(name)
+        tensor = _body_frame_inertia(body.inertia, body.iquat)
+        np.testing.assert_allclose(tensor, _body_frame_inertia(moments, quat), atol=1e-6, err_msg=name)
+
+
+def test_base_roll_moment_is_its_smallest(model):
+    """The trunk is long along x, so it turns most easily about x (facts: about 0.0245, 0.0981, 0.1070)."""
+    base = model.body(robot.BASE_BODY)
+    xx, yy, zz = np.diag(_body_frame_inertia(base.inertia, base.iquat))
+    assert xx < yy < zz
+    np.testing.assert_allclose([xx, yy, zz], [0.0245, 0.0981, 0.1070], atol=2e-4)
+
+
+def test_whole_robot_inertia_about_its_centre_of_mass_at_home(model):
+    """MuJoCo's com-based inertias (cinert: xx yy zz xy xz yz, mass x offset, mass) summed over the bodies are
+    the robot's inertia about its centre of mass, in the world frame (= the base frame at home)."""
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key(robot.HOME_KEYFRAME).id)
+    mujoco.mj_forward(model, data)
+    total = data.cinert[1:].sum(axis=0)
+    np.testing.assert_allclose(total[6:9], 0.0, atol=1e-9)  # first moment about the centre of mass
+    np.testing.assert_allclose(total[:3], HOME_ROLL_PITCH_YAW, rtol=0.03)
+
+
 # --- standing on flat ground ---------------------------------------------------------------------
 
 
