@@ -48,6 +48,7 @@ stages:
       - pipeline/env/randomization.py
       - pipeline/env/rewards.py
       - pipeline/env/sensing.py
+      - pipeline/env/stepping.py
       - pipeline/env/terrain_sampling.py
       - pipeline/env/vec_env.py
       - pipeline/errors.py
@@ -110,6 +111,7 @@ stages:
       - pipeline/env/randomization.py
       - pipeline/env/rewards.py
       - pipeline/env/sensing.py
+      - pipeline/env/stepping.py
       - pipeline/env/terrain_sampling.py
       - pipeline/env/vec_env.py
       - pipeline/errors.py
@@ -164,6 +166,7 @@ stages:
       - pipeline/env/randomization.py
       - pipeline/env/rewards.py
       - pipeline/env/sensing.py
+      - pipeline/env/stepping.py
       - pipeline/env/terrain_sampling.py
       - pipeline/env/vec_env.py
       - pipeline/errors.py
@@ -240,6 +243,7 @@ stages:
       - pipeline/env/randomization.py
       - pipeline/env/rewards.py
       - pipeline/env/sensing.py
+      - pipeline/env/stepping.py
       - pipeline/env/terrain_sampling.py
       - pipeline/env/vec_env.py
       - pipeline/errors.py
@@ -310,6 +314,7 @@ stages:
       - pipeline/env/randomization.py
       - pipeline/env/rewards.py
       - pipeline/env/sensing.py
+      - pipeline/env/stepping.py
       - pipeline/env/terrain_sampling.py
       - pipeline/env/vec_env.py
       - pipeline/errors.py
@@ -377,6 +382,7 @@ stages:
       - pipeline/env/randomization.py
       - pipeline/env/rewards.py
       - pipeline/env/sensing.py
+      - pipeline/env/stepping.py
       - pipeline/env/terrain_sampling.py
       - pipeline/env/vec_env.py
       - pipeline/errors.py

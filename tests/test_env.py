@@ -14,6 +14,7 @@ from env_fixtures import env_params, random_actions, terrains  # noqa: F401  (te
 
 import pipeline.env  # noqa: F401  (registers quadrl/Go2Terrain-v0)
 from pipeline import robot
+from pipeline.env.core import LocomotionCore
 from pipeline.env.curriculum import Curriculum
 from pipeline.env.gym_env import Go2TerrainEnv
 from pipeline.env.observations import privileged
@@ -666,3 +667,74 @@ def test_a_robot_that_masters_the_top_level_restarts_on_a_random_level():
     curriculum.levels[:] = 3
     curriculum.update(np.arange(200), np.full(200, 20.0), np.ones(200, dtype=bool), generators)
     assert set(curriculum.levels.tolist()) == {3}  # a fall never counts as mastering
+
+
+# --- 13. every reading from one state ------------------------------------------------------------
+
+
+def _copy_of_robot(core: LocomotionCore, i: int) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """Robot i's model and a fresh MjData holding robot i's integration state (qpos, qvel, ctrl, warm start)
+    as the batch has it now, with no derived field computed yet."""
+    model = core.models[i]
+    data = mujoco.MjData(model)
+    mujoco.mj_setState(model, data, core.batch.state[i], mujoco.mjtState.mjSTATE_INTEGRATION)
+    return model, data
+
+
+def _feet_on_terrain(model: mujoco.MjModel, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+    """Per foot (FL FR RL RR): whether it touches the terrain, and the summed world-frame force the terrain
+    exerts on it, from MuJoCo's contact list and mj_contactForce at the data's state."""
+    feet, terrain = list(robot.foot_geom_ids(model)), model.geom(TERRAIN_GEOM).id
+    touching, force = np.zeros(4, dtype=bool), np.zeros((4, 3))
+    for c in range(data.ncon):
+        contact = data.contact[c]
+        pair = (int(contact.geom1), int(contact.geom2))
+        if terrain not in pair or not set(pair) & set(feet):
+            continue
+        local = np.zeros(6)
+        mujoco.mj_contactForce(model, data, c, local)
+        on_geom2 = contact.frame.reshape(3, 3).T @ local[:3]  # the frame's x (normal) points from geom1 to geom2
+        foot = pair[1] if pair[0] == terrain else pair[0]
+        touching[feet.index(foot)] = True
+        force[feet.index(foot)] += on_geom2 if foot == pair[1] else -on_geom2
+    return touching, force
+
+
+def test_foot_contacts_and_forces_describe_the_current_state(terrains):
+    params = env_params(2, randomization=RandomizationParams(push_velocity=0.0))
+    core = LocomotionCore(params, terrains, seed=1)
+    core.reset()
+    actions = random_actions(5, 25, 2, scale=0.4)
+    for action in actions:
+        core.step(action)
+        m = core.measurements
+        for i in range(2):
+            model, data = _copy_of_robot(core, i)
+            mujoco.mj_forward(model, data)
+            touching, force = _feet_on_terrain(model, data)
+            np.testing.assert_array_equal(m.foot_contact[i], touching)
+            np.testing.assert_allclose(m.foot_force[i], force, atol=1e-6)
+            np.testing.assert_allclose(m.foot_pos[i], data.site_xpos[robot.site_ids(model, robot.FOOT_SITES)],
+                                       atol=1e-12)
+    assert m.foot_contact.any() and np.all(m.foot_force[m.foot_contact][:, 2] > 0)  # the ground pushes up
+
+
+def test_torque_reading_is_the_mean_of_the_substep_torques(terrains):
+    params = env_params(2, randomization=RandomizationParams(push_velocity=0.0))
+    core = LocomotionCore(params, terrains, seed=2)
+    core.reset()
+    for action in random_actions(6, 6, 2, scale=0.5):
+        before = [_copy_of_robot(core, i) for i in range(2)]
+        result = core.step(action)
+        for i, (model, data) in enumerate(before):
+            data.ctrl[:] = core.ctrl[i]  # this step's joint targets
+            dof = robot.joint_dof_addresses(model)
+            substep_torques = []
+            for _ in range(params.substeps):
+                mujoco.mj_step(model, data)
+                substep_torques.append(data.qfrc_actuator[dof].copy())
+            np.testing.assert_allclose(data.qpos, core.qpos[i], atol=1e-12)  # the same trajectory
+            mean = np.mean(substep_torques, axis=0)
+            np.testing.assert_allclose(core.measurements.joint_torque[i], mean, rtol=1e-9, atol=1e-9)
+            assert np.abs(substep_torques[-1] - mean).max() > 1e-3  # the last substep alone is another number
+            assert result.terms["joint_torque"][i] == pytest.approx(-4e-5 * np.sum(mean**2), rel=1e-12)

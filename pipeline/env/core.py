@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-from mujoco.batch import Batch, SimulationError
+from mujoco.batch import Batch
 
 from pipeline import robot
 from pipeline.env.curriculum import Curriculum
@@ -21,6 +21,7 @@ from pipeline.env.observations import ObservationLayout, Sources, proprio_noise_
 from pipeline.env.randomization import ModelWriter, PhysicalParameters, draw_physical_parameters, draw_pushes
 from pipeline.env.rewards import RewardFunction, RewardInputs
 from pipeline.env.sensing import Measurements, RobotIndices, body_grid, measure
+from pipeline.env.stepping import advance
 from pipeline.env.terrain_sampling import TerrainStack
 from pipeline.params import LEVEL_NAMES
 from pipeline.params.env import EnvParams
@@ -211,14 +212,10 @@ class LocomotionCore:
         self.previous_action, self.action = self.action, np.clip(actions, -1.0, 1.0)
         self.ctrl[:] = self.control(self.action)
         self._apply_pushes()
-        failed = np.zeros(self.num_envs, dtype=bool)
-        try:
-            self.batch.step(nstep=self.params.substeps, stage=mujoco.mjtStage.mjSTAGE_VEL)
-        except SimulationError as error:
-            failed[error.ids] = True
+        torque, failed = advance(self.batch, self.params.substeps, self.qfrc_actuator)
         self.episode_step += 1
         self.curriculum.total_steps += self.num_envs
-        m = self._measure()
+        m = self._measure(torque)
         reward, terms = self.reward_function(self._reward_inputs(m))
         terminated = self._fell(m) | failed
         reward = np.where(failed, 0.0, reward)
@@ -230,10 +227,12 @@ class LocomotionCore:
             observer(self, result)
         return result
 
-    def _measure(self) -> Measurements:
+    def _measure(self, qfrc_actuator: np.ndarray | None = None) -> Measurements:
+        """Measurements of the current state; joint torques from `qfrc_actuator` (N, nv), by default the
+        actuator forces MuJoCo computed at this state (after a step: the substeps' mean, see `advance`)."""
         self.measurements = measure(
-            self.qpos, self.qvel, self.sensordata, self.qfrc_actuator, self.indices, self.terrain,
-            self.model_levels, self.body_grid,
+            self.qpos, self.qvel, self.sensordata, self.qfrc_actuator if qfrc_actuator is None else qfrc_actuator,
+            self.indices, self.terrain, self.model_levels, self.body_grid,
         )
         return self.measurements
 

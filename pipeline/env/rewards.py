@@ -26,7 +26,8 @@ class RewardInputs:
     base_height: np.ndarray  # (N,) base height above the terrain under it, m
     joint_pos: np.ndarray  # (N, 12) joint angles minus the home pose, rad (actuator order)
     joint_vel: np.ndarray  # (N, 12) rad/s
-    joint_torque: np.ndarray  # (N, 12) actual actuator torques at the joints, N*m
+    joint_torque: np.ndarray  # (N, 12) actuator torques at the joints averaged over the control step's
+    # physics substeps, N*m (what the motors applied, not only the last substep's value)
     torque_limits: np.ndarray  # (12,) N*m
     action: np.ndarray  # (N, 12) this step's clipped action
     previous_action: np.ndarray  # (N, 12) the step before's
@@ -92,7 +93,7 @@ def joint_velocity(s: RewardInputs, p: RewardParams) -> np.ndarray:
 
 @term("penalty")
 def joint_torque(s: RewardInputs, p: RewardParams) -> np.ndarray:
-    """r_T = sum of squared actual joint torques."""
+    """r_T = sum of squared joint torques, each the mean the motor applied over the control step's substeps."""
     return np.sum(s.joint_torque**2, axis=1)
 
 
@@ -125,7 +126,7 @@ def joint_deviation(s: RewardInputs, p: RewardParams) -> np.ndarray:
 
 @term("reward")
 def control(s: RewardInputs, p: RewardParams) -> np.ndarray:
-    """Small torques: exp(-mean((tau / tau_max)^2) / 0.1)."""
+    """Small torques: exp(-mean((tau / tau_max)^2) / 0.1), tau the control step's mean torque per joint."""
     return np.exp(-np.mean((s.joint_torque / s.torque_limits) ** 2, axis=1) / 0.1)
 
 

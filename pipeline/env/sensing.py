@@ -62,7 +62,8 @@ def quat_to_matrix(quat: np.ndarray) -> np.ndarray:
 
 @dataclass
 class Measurements:
-    """One instant of N robots. Body frame = the base frame; world z up; feet FL FR RL RR."""
+    """One instant of N robots, every field read from the same state (see pipeline/env/stepping.py), but the
+    joint torques, which average the control step. Body frame = the base frame; world z up; feet FL FR RL RR."""
 
     base_pos: np.ndarray  # (N, 3) world, m
     rotation: np.ndarray  # (N, 3, 3) body -> world
@@ -73,7 +74,8 @@ class Measurements:
     base_height: np.ndarray  # (N,) above the terrain under the base, m
     joint_pos: np.ndarray  # (N, 12) minus home pose, rad
     joint_vel: np.ndarray  # (N, 12) rad/s
-    joint_torque: np.ndarray  # (N, 12) actuator torque at the joint, N*m
+    joint_torque: np.ndarray  # (N, 12) actuator torque at the joint, N*m: after a step, the mean over its
+    # physics substeps (pipeline/env/stepping.py); at a reset, the servo's torque at the reset state
     gyro: np.ndarray  # (N, 3) IMU angular velocity, rad/s
     foot_pos: np.ndarray  # (N, 4, 3) world, m
     foot_height: np.ndarray  # (N, 4) above the terrain under the foot, m
@@ -95,6 +97,8 @@ def measure(
     grid: np.ndarray,
 ) -> Measurements:
     """Everything observations, rewards and terminations need, from the raw per-robot arrays.
+
+    `qfrc_actuator` (N, nv) gives the joint torques (the core passes the substeps' mean after a step).
 
     `grid` is the (G, 2) terrain grid under the base in its heading frame (`body_grid`)."""
     rotation = quat_to_matrix(qpos[:, 3:7])

@@ -1,0 +1,53 @@
+"""One control step of the batch: the physics substeps, the torque they applied, and readings of one state.
+
+`mj_step` computes the derived fields (sensors, contacts, contact forces, actuator forces) *before* it
+integrates, so after a plain step they describe the state one substep earlier than `qpos` and `qvel`.
+`advance` therefore ends every control step with a forward pass at the final state: every sensor, contact
+flag and contact force the measurements read then belongs to the same state as the positions and
+velocities. In a persistent batch the next step continues from that pass instead of recomputing its
+position and velocity stages, so the extra cost is the acceleration stage (constraint solve and
+acceleration sensors) once per control step.
+
+The forward pass recomputes the actuator forces at the final state, which is not the torque the robot
+applied; `advance` instead returns the actuator torque of every substep averaged over the control step.
+"""
+
+import mujoco
+import numpy as np
+from mujoco.batch import Batch, SimulationError
+
+_KEEP_STAGES = mujoco.mjtStage.mjSTAGE_VEL
+"""Stage of all but the last substep: the next substep continues from it, at no extra cost."""
+
+
+def _run(call, ids: np.ndarray | None, failed: np.ndarray) -> None:
+    """`call(ids)`, marking in `failed` the simulations in which MuJoCo raised."""
+    try:
+        call(ids)
+    except SimulationError as error:
+        failed[error.ids] = True
+
+
+def _alive(failed: np.ndarray) -> np.ndarray | None:
+    """The simulations that have not failed yet (None: all of them)."""
+    return None if not failed.any() else np.flatnonzero(~failed)
+
+
+def advance(batch: Batch, substeps: int, qfrc_actuator: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Step every simulation of `batch` by `substeps` calls to mj_step under its current ctrl.
+
+    `qfrc_actuator` is the batch's bound (N, nv) output of that field. Returns the actuator force at every
+    dof averaged over the substeps, (N, nv) (N*m at the leg joints: the mean torque the motors applied during
+    the control step), and which simulations MuJoCo raised in, (N,) bool. A simulation that raised keeps
+    the state it had before the failing substep and takes no further substeps; its mean torque is not
+    meaningful. Afterwards every derived field of the others describes their final state (mj_forward there,
+    under the ctrl just applied).
+    """
+    failed = np.zeros(batch.nsim, dtype=bool)
+    total = np.zeros(qfrc_actuator.shape)
+    for k in range(substeps):
+        stage = _KEEP_STAGES if k < substeps - 1 else mujoco.mjtStage.mjSTAGE_NONE
+        _run(lambda ids: batch.step(ids, nstep=1, stage=stage), _alive(failed), failed)
+        total += qfrc_actuator  # this substep's actuator forces, computed before it integrated
+    _run(lambda ids: batch.forward(ids, stage=mujoco.mjtStage.mjSTAGE_ACC), _alive(failed), failed)
+    return total / substeps, failed
