@@ -49,6 +49,7 @@ PRIVILEGED_SIZES = {
 FOOT_RADIUS = 0.022  # m, assets/go2.xml
 SPAWN_CLEARANCE = 0.005  # m, lowest foot above the ground at reset
 GO2_MASS = 15.2  # kg, shared/reference/go2_facts.md
+GO2_TORQUE_LIMITS = [23.7, 23.7, 45.43] * 4  # N*m, hip thigh calf per leg, shared/reference/go2_facts.md
 GRAVITY = 9.81
 
 
@@ -515,6 +516,30 @@ def test_motor_strength_in_pd_mode_scales_the_torque_not_the_target(terrains):
         data = venv.core.batch.get_data(i)
         dof = robot.joint_dof_addresses(venv.core.models[i])
         np.testing.assert_allclose(data.qfrc_actuator[dof], 0.0, atol=1e-9)
+
+
+@pytest.mark.parametrize("strength", [0.6, 1.0, 1.7])
+def test_motor_strength_scales_the_gains_but_never_lifts_the_hardware_torque_limit(terrains, strength):
+    for mode in ("pd", "torque"):
+        randomization = RandomizationParams(motor_strength=(strength, strength), push_velocity=0.0)
+        core = LocomotionCore(env_params(2, action=ActionParams(mode=mode), randomization=randomization), terrains)
+        core.reset()
+        nominal = core.level_models[0]
+        limit = np.array(GO2_TORQUE_LIMITS) * min(strength, 1.0)  # weaker motors saturate earlier
+        for i in range(2):
+            model = core.batch.get_model(i)
+            act = robot.actuator_ids(model)
+            np.testing.assert_allclose(model.actuator_gainprm[act, 0], strength * nominal.actuator_gainprm[act, 0])
+            np.testing.assert_allclose(model.actuator_biasprm[act, 1:3], strength * nominal.actuator_biasprm[act, 1:3])
+            np.testing.assert_allclose(model.actuator_forcerange[act], np.stack([-limit, limit], axis=1))
+            np.testing.assert_array_equal(model.actuator_ctrlrange[act], nominal.actuator_ctrlrange[act])
+    # Torque mode: half an action gives half the limit x strength; a full one saturates at the limit.
+    dof = robot.joint_dof_addresses(core.models[0])
+    core.step(np.full((2, 12), 0.5))
+    np.testing.assert_allclose(core.measurements.joint_torque, np.tile(0.5 * strength * robot.TORQUE_LIMITS, (2, 1)))
+    core.step(np.ones((2, 12)))
+    np.testing.assert_allclose(core.measurements.joint_torque, np.tile(limit, (2, 1)))
+    assert np.all(np.abs(core.qfrc_actuator[:, dof]) <= np.array(GO2_TORQUE_LIMITS) + 1e-12)
 
 
 def test_randomized_friction_is_the_foot_ground_contact_friction(terrains):

@@ -16,7 +16,7 @@ class PhysicalParameters:
 
     friction: np.ndarray  # ground sliding friction
     added_base_mass: np.ndarray  # kg
-    motor_strength: np.ndarray  # factor on joint torques
+    motor_strength: np.ndarray  # factor on the actuator gains (and on the torque limit when below 1)
 
     @classmethod
     def nominal(cls, num_envs: int) -> "PhysicalParameters":
@@ -40,13 +40,21 @@ def draw_physical_parameters(
     )
 
 
+def force_limit_factor(motor_strength: float) -> float:
+    """Factor on the hardware torque limit for a motor of this strength: weaker motors saturate earlier,
+    stronger ones (higher gains) still saturate at the hardware limit."""
+    return min(motor_strength, 1.0)
+
+
 class ModelWriter:
     """Writes one robot's physical parameters into its own MjModel copy, by name.
 
     Friction goes on the terrain and on the feet (MuJoCo takes the larger of two geoms' frictions, so
     setting only one side would ignore draws below the other's value). Motor strength scales the
-    actuator's gain, bias and force limit, which scales the joint torque in both action modes without
-    moving a PD servo's target (scaling the gear would).
+    actuator's gain and bias, which scales the joint torque in both action modes without moving a PD
+    servo's target (scaling the gear would). The force limit is the Go2's hardware limit (23.7 / 45.43
+    N*m): a strength below 1 (a weaker motor) scales it down too, one above 1 leaves it there, so no draw
+    gives the robot more torque than the real motors have (`force_limit_factor`).
     """
 
     def __init__(self, template: mujoco.MjModel) -> None:
@@ -63,7 +71,7 @@ class ModelWriter:
         model.body_mass[self.base_body] = self.nominal_base_mass + added_base_mass
         model.actuator_gainprm[self.actuators, 0] = self.nominal_gain * motor_strength
         model.actuator_biasprm[self.actuators, 1:3] = self.nominal_bias * motor_strength
-        model.actuator_forcerange[self.actuators] = self.nominal_forcerange * motor_strength
+        model.actuator_forcerange[self.actuators] = self.nominal_forcerange * force_limit_factor(motor_strength)
 
 
 def draw_pushes(

@@ -193,7 +193,8 @@ class RandomizationParams(StrictModel):
     """Mass added to the base, kg (each end in [-3, 10]: the base weighs about 6.9 kg and carries up to about
     10 kg)."""
     motor_strength: tuple[float, float] = (0.9, 1.1)
-    """Factor on every joint's torque (and its limit), each end in (0, 2]."""
+    """Factor on every actuator's gains (hence its torque), each end in (0, 2]. Below 1 it scales the torque
+    limit too; above 1 the limit stays at the Go2's hardware values (23.7 / 45.43 N*m)."""
     push_interval_s: float = Field(8.0, gt=0.0)
     """Seconds between pushes."""
     push_velocity: float = Field(0.4, ge=0.0, le=3.0)
