@@ -17,12 +17,14 @@ from pipeline import robot
 from pipeline.env.core import LocomotionCore
 from pipeline.env.curriculum import Curriculum
 from pipeline.env.gym_env import Go2TerrainEnv
+from pipeline.env.stance import zero_action_stance
 from pipeline.env.observations import privileged
 from pipeline.env.vec_env import Go2VecEnv
 from pipeline.params import LEVEL_NAMES, ParamsError, validate_params
 from pipeline.params.env import (
     ActionParams,
     CurriculumParams,
+    EnvParams,
     ObservationParams,
     RandomizationParams,
     TerminationParams,
@@ -603,6 +605,26 @@ def test_pd_mode_ctrl_is_home_plus_scaled_clipped_action(terrains):
     clipped = np.clip(action, -1, 1)
     np.testing.assert_allclose(venv.core.ctrl, robot.HOME_JOINT_POSITIONS + 0.4 * clipped, rtol=1e-12)
     np.testing.assert_allclose(obs[:, venv.layout.slices["proprio.last_action"]], clipped, atol=1e-7)
+
+
+def test_zero_action_stance_of_the_default_gains_is_near_home(terrains):
+    """Action 0 means "hold the home pose": the default PD gains must roughly hold it on flat ground
+    (at kp 30 the base sank to 0.22 m, pitched 8 deg nose-up, rear knees 20 deg below home)."""
+    stance = zero_action_stance(EnvParams(), terrains)
+    assert stance.base_height > TerminationParams().min_base_height + 0.08  # far from the fall threshold
+    assert stance.base_height == pytest.approx(robot.HOME_BASE_HEIGHT, abs=0.02)
+    assert abs(stance.pitch_deg) < 3.0 and abs(stance.roll_deg) < 1.0
+    name, offset = stance.largest_joint_offset()
+    assert abs(np.degrees(offset)) < 10.0, f"{name} settles {np.degrees(offset):+.1f} deg from home"
+    assert set(stance.joint_offset) == set(robot.ACTUATOR_NAMES)
+
+
+def test_stance_reports_the_settled_pose_nose_up_positive(terrains):
+    """Weak gains let the rear knees sag more than the front ones: the base pitches nose-up (positive)."""
+    stance = zero_action_stance(EnvParams(action=ActionParams(kp=20.0, kd=0.5)), terrains, seconds=1.0)
+    assert stance.pitch_deg > 2.0
+    assert stance.joint_offset["RL_calf"] < stance.joint_offset["FL_calf"] < 0.0
+    assert stance.base_height < robot.HOME_BASE_HEIGHT - 0.04
 
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf])

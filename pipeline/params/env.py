@@ -20,10 +20,16 @@ class ActionParams(StrictModel):
     scale: float = Field(0.5, gt=0.0, le=2.0)
     """PD mode: joint target offset per unit action, rad. Actions are clipped to [-1, 1], so this is the
     largest offset from the home pose (0.25 rad was measured too small to lift the feet for stepping)."""
-    kp: float = Field(30.0, gt=0.0)
-    """PD mode: proportional gain, N*m/rad."""
-    kd: float = Field(0.8, gt=0.0)
-    """PD mode: derivative gain, N*m*s/rad."""
+    kp: float = Field(50.0, gt=0.0)
+    """PD mode: proportional gain, N*m/rad. 50 is the gain Unitree's own Go2 stand controller holds this pose
+    with (unitree_mujoco `stand_go2.py`), and kp x `scale` (25 N*m) spans about the hip/thigh torque limit
+    (23.7 N*m), so the action range maps onto the motors' range. Under action 0 the robot then stands at
+    0.258 m, pitched 1.7 deg nose-up, every joint within 9 deg of home (the rear knees sag most); kp 30 gave
+    0.219 m, 8.1 deg and rear knees 20 deg below home (`python -m pipeline.env.stance`)."""
+    kd: float = Field(1.0, gt=0.0)
+    """PD mode: derivative gain, N*m*s/rad. kd / kp = 0.02 s, one control period, as in the walking-policy
+    gains of legged_gym / unitree_rl_gym (0.5 / 20) and MuJoCo Playground's Go1 (0.5 / 35); the joints'
+    own damping (2 N*m*s/rad, assets/go2.xml) adds to it."""
 
 
 class NoiseParams(StrictModel):
