@@ -376,12 +376,65 @@ def test_get_attr_set_attr_env_method(terrains):
 
     with pytest.raises(ValueError, match="'nope'"):
         venv.env_method("set_level", "nope", indices=[0])
-    with pytest.raises(AttributeError, match="cannot be set per robot"):
-        venv.set_attr("level", "flat")
+    with pytest.raises(ValueError, match="'nope'"):
+        venv.set_attr("level", "nope", indices=[0])
     physics = venv.get_attr("physics")
     assert len(physics) == 2 and set(physics[0]) == {"friction", "added_base_mass", "motor_strength"}
     assert physics[1]["friction"] == venv.core.physics.friction[1]
     assert venv.env_is_wrapped(gymnasium.Wrapper) == [False, False]
+
+
+def test_env_method_reset_restarts_only_the_addressed_robot(terrains):
+    venv = Go2VecEnv(env_params(3, randomization=RandomizationParams(push_velocity=0.0)), terrains)
+    venv.reset()
+    for _ in range(3):
+        venv.step(np.zeros((3, 12)))
+    qpos = venv.core.qpos.copy()
+    (obs,) = venv.env_method("reset", indices=[1])
+    assert venv.get_attr("episode_step") == [3, 0, 3]
+    np.testing.assert_array_equal(venv.core.qpos[[0, 2]], qpos[[0, 2]])
+    assert not np.array_equal(venv.core.qpos[1], qpos[1])
+    assert obs.shape == (venv.core.layout.size,)
+    np.testing.assert_array_equal(obs, venv.get_attr("obs", 1)[0])
+
+
+def test_get_attr_obs_is_the_robots_own_row(terrains):
+    venv = Go2VecEnv(env_params(3), terrains)
+    observations = venv.reset()
+    (first,) = venv.get_attr("obs", 0)
+    assert first.shape == (venv.core.layout.size,)
+    np.testing.assert_array_equal(first, observations[0])
+    np.testing.assert_array_equal(np.stack(venv.get_attr("obs")), observations)
+
+
+def test_set_attr_level_addresses_only_the_given_robots(terrains):
+    venv = Go2VecEnv(env_params(3, curriculum=CurriculumParams(mode="fixed", level="flat")), terrains)
+    venv.reset()
+    venv.set_attr("level", "steep_slopes", indices=[2])
+    venv.reset()
+    assert venv.get_attr("level") == ["flat", "flat", "steep_slopes"]
+
+
+@pytest.mark.parametrize("name", ["batch", "obs_history", "_core", "step"])
+def test_unknown_robot_attributes_are_refused_with_what_is_supported(terrains, name):
+    venv = Go2VecEnv(env_params(2), terrains)
+    venv.reset()
+    with pytest.raises(AttributeError, match=rf"no attribute '{name}'.*'level'.*'obs'.*methods.*'set_level', 'reset'"):
+        venv.get_attr(name)
+    assert not venv.has_attr(name) and venv.has_attr("level")
+    with pytest.raises(AttributeError, match=rf"no method '{name}'.*'set_level', 'reset'"):
+        venv.env_method(name, indices=[0])
+    with pytest.raises(AttributeError, match=rf"'{name}' cannot be set; settable: \['level'\]"):
+        venv.set_attr(name, 1, indices=[0])
+
+
+def test_read_only_robot_attributes_and_properties_are_refused_where_they_do_not_apply(terrains):
+    venv = Go2VecEnv(env_params(2), terrains)
+    venv.reset()
+    with pytest.raises(AttributeError, match=r"'physics' cannot be set; settable: \['level'\]"):
+        venv.set_attr("physics", {"friction": 2.0})
+    with pytest.raises(AttributeError, match="no method 'level'"):
+        venv.env_method("level")  # an attribute, not a method
 
 
 # --- 8. curriculum -------------------------------------------------------------------------------

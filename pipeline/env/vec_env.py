@@ -14,7 +14,12 @@ from pipeline.terrain.store import TerrainSet
 
 
 class RobotView:
-    """Robot i of the batch, as the object `get_attr`, `set_attr` and `env_method` address."""
+    """Robot i of the batch, as the object `get_attr`, `set_attr` and `env_method` address.
+
+    It has exactly the public members defined here (`ROBOT_ATTRIBUTES`, `ROBOT_METHODS`; `level` is the
+    one attribute `set_attr` may write); any other name raises an AttributeError that lists them, so no
+    call reaches the whole batch by accident.
+    """
 
     def __init__(self, core: LocomotionCore, index: int) -> None:
         object.__setattr__(self, "_core", core)
@@ -24,8 +29,12 @@ class RobotView:
 
     @property
     def level(self) -> str:
-        """Name of the terrain level this robot walks on now."""
+        """Name of the terrain level this robot walks on now. Setting it = `set_level`."""
         return LEVEL_NAMES[self._core.model_levels[self._index]]
+
+    @level.setter
+    def level(self, level: str) -> None:
+        self.set_level(level)
 
     @property
     def level_distribution(self) -> np.ndarray:
@@ -34,6 +43,7 @@ class RobotView:
 
     @property
     def episode_step(self) -> int:
+        """Control steps of this robot's current episode."""
         return int(self._core.episode_step[self._index])
 
     @property
@@ -42,19 +52,49 @@ class RobotView:
         values = self._core.physics.as_array()[self._index]
         return dict(zip(("friction", "added_base_mass", "motor_strength"), values.tolist(), strict=True))
 
+    @property
+    def obs(self) -> np.ndarray:
+        """This robot's latest observation, (D,) float32 (a copy)."""
+        return self._core.obs[self._index].copy()
+
     def set_level(self, level: str) -> None:
         """Put this robot on `level` from its next episode on."""
         if level not in LEVEL_NAMES:
             raise ValueError(f"unknown level {level!r}; levels: {list(LEVEL_NAMES)}")
         self._core.curriculum.levels[self._index] = LEVEL_NAMES.index(level)
 
+    def reset(self) -> np.ndarray:
+        """Start a new episode for this robot only and return its observation (D,). As with
+        `Go2VecEnv.reset()`, the abandoned episode does not move the curriculum."""
+        return self._core.reset(np.array([self._index]))[self._index].copy()
+
     def __getattr__(self, name: str) -> Any:
-        return getattr(self._core, name)
+        raise unknown_member(name, "attribute")
 
     def __setattr__(self, name: str, value: Any) -> None:
-        raise AttributeError(
-            f"robot attribute {name!r} cannot be set per robot; use env_method (e.g. 'set_level')"
-        )
+        if name not in ROBOT_SETTABLE:
+            raise AttributeError(
+                f"robot attribute {name!r} cannot be set; settable: {list(ROBOT_SETTABLE)} "
+                f"(methods for env_method: {list(ROBOT_METHODS)})"
+            )
+        object.__setattr__(self, name, value)
+
+
+_MEMBERS = {name: member for name, member in vars(RobotView).items() if not name.startswith("_")}
+ROBOT_METHODS = tuple(name for name, member in _MEMBERS.items() if callable(member))
+"""What `env_method` may call on robot i."""
+ROBOT_ATTRIBUTES = tuple(name for name, member in _MEMBERS.items() if not callable(member))
+"""What `get_attr` may read from robot i."""
+ROBOT_SETTABLE = tuple(name for name, member in _MEMBERS.items() if isinstance(member, property) and member.fset)
+"""What `set_attr` may write on robot i."""
+
+
+def unknown_member(name: str, kind: str) -> AttributeError:
+    """The error for a name robots do not have, listing what they have."""
+    return AttributeError(
+        f"Go2VecEnv robots have no {kind} {name!r}; attributes (get_attr): {list(ROBOT_ATTRIBUTES)}, "
+        f"settable (set_attr): {list(ROBOT_SETTABLE)}, methods (env_method): {list(ROBOT_METHODS)}"
+    )
 
 
 class Go2VecEnv(VecEnv):
@@ -112,13 +152,20 @@ class Go2VecEnv(VecEnv):
         pass
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        """Attribute `attr_name` of each robot in `indices` (one of ROBOT_ATTRIBUTES or ROBOT_METHODS)."""
+        if attr_name not in ROBOT_ATTRIBUTES + ROBOT_METHODS:
+            raise unknown_member(attr_name, "attribute")
         return [getattr(self.views[i], attr_name) for i in self._get_indices(indices)]
 
     def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        """Set `attr_name` (one of ROBOT_SETTABLE) of each robot in `indices`."""
         for i in self._get_indices(indices):
             setattr(self.views[i], attr_name, value)
 
     def env_method(self, method_name: str, *args, indices: VecEnvIndices = None, **kwargs) -> list[Any]:
+        """Call `method_name` (one of ROBOT_METHODS) on each robot in `indices`, in turn."""
+        if method_name not in ROBOT_METHODS:
+            raise unknown_member(method_name, "method")
         return [getattr(self.views[i], method_name)(*args, **kwargs) for i in self._get_indices(indices)]
 
     def env_is_wrapped(self, wrapper_class: type, indices: VecEnvIndices = None) -> list[bool]:
