@@ -18,6 +18,8 @@ from pipeline.env.core import LocomotionCore
 from pipeline.env.curriculum import Curriculum
 from pipeline.env.gym_env import Go2TerrainEnv
 from pipeline.env.stance import zero_action_stance
+from pipeline.env.stepping import SimulationUnstableError
+from pipeline.errors import PipelineError
 from pipeline.env.observations import privileged
 from pipeline.env.vec_env import Go2VecEnv
 from pipeline.params import LEVEL_NAMES, ParamsError, validate_params
@@ -838,3 +840,46 @@ def test_torque_reading_is_the_mean_of_the_substep_torques(terrains):
             np.testing.assert_allclose(core.measurements.joint_torque[i], mean, rtol=1e-9, atol=1e-9)
             assert np.abs(substep_torques[-1] - mean).max() > 1e-3  # the last substep alone is another number
             assert result.terms["joint_torque"][i] == pytest.approx(-4e-5 * np.sum(mean**2), rel=1e-12)
+
+
+
+# --- 14. instability is an error -----------------------------------------------------------------
+
+
+def _physics_text(core: LocomotionCore, i: int) -> str:
+    p = core.physics
+    return (f"friction {p.friction[i]:.4g}, added base mass {p.added_base_mass[i]:+.4g} kg, "
+            f"motor strength {p.motor_strength[i]:.4g}")
+
+
+def test_a_blown_up_velocity_raises_naming_the_robot_the_step_and_its_physics(terrains):
+    core = LocomotionCore(env_params(3), terrains, seed=0)
+    core.reset()
+    core.step(np.zeros((3, 12)))
+    qvel = core.qvel[1].copy()
+    qvel[6:] = 1e12  # rad/s: MuJoCo flags the state and resets the robot
+    core.qvel[1] = qvel
+    with pytest.raises(SimulationUnstableError) as raised:
+        core.step(np.zeros((3, 12)))
+    message = str(raised.value)
+    assert isinstance(raised.value, PipelineError)
+    assert "robot 1 in step 2 of its episode" in message and "qvel" in message
+    assert _physics_text(core, 1) in message
+    assert "robot 0" not in message and "robot 2" not in message
+
+
+def test_an_absurd_gain_on_the_model_raises_instead_of_a_silent_reset(terrains):
+    """params refuse motor_strength > 2, so the absurd gain is written on robot 2's model directly."""
+    core = LocomotionCore(env_params(3), terrains, seed=0)
+    core.reset()
+    model = core.models[2]
+    act = robot.actuator_ids(model)
+    model.actuator_gainprm[act, 0] *= 1e9
+    model.actuator_biasprm[act, 1:3] *= 1e9
+    model.actuator_forcerange[act] *= 1e9
+    core.batch.set_models(core.models)
+    with pytest.raises(SimulationUnstableError, match=r"robot 2 in step 1 of its episode: NaN, inf or huge values in qacc"):
+        core.step(np.full((3, 12), 0.5))
+    core.reset()  # rewrites every robot's actuators from its randomized physics and clears the counters
+    assert core.models[2].actuator_gainprm[act, 0].max() < 100.0
+    core.step(np.zeros((3, 12)))

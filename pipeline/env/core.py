@@ -21,7 +21,7 @@ from pipeline.env.observations import ObservationLayout, Sources, proprio_noise_
 from pipeline.env.randomization import ModelWriter, PhysicalParameters, draw_physical_parameters, draw_pushes
 from pipeline.env.rewards import RewardFunction, RewardInputs
 from pipeline.env.sensing import Measurements, RobotIndices, body_grid, measure
-from pipeline.env.stepping import advance
+from pipeline.env.stepping import advance, check_stable, instability_counts
 from pipeline.env.terrain_sampling import TerrainStack
 from pipeline.params import LEVEL_NAMES
 from pipeline.params.env import EnvParams
@@ -204,7 +204,8 @@ class LocomotionCore:
             self.qvel[ids] = qvel
 
     def step(self, actions: np.ndarray) -> StepResult:
-        """Apply one action per robot for one control period; no resets happen here."""
+        """Apply one action per robot for one control period; no resets happen here. Raises
+        `SimulationUnstableError` if MuJoCo found NaN, inf or huge values in a robot's state."""
         actions = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 12)
         if not np.all(np.isfinite(actions)):
             bad = np.flatnonzero(~np.all(np.isfinite(actions), axis=1))
@@ -212,8 +213,10 @@ class LocomotionCore:
         self.previous_action, self.action = self.action, np.clip(actions, -1.0, 1.0)
         self.ctrl[:] = self.control(self.action)
         self._apply_pushes()
+        warnings_before = instability_counts(self.batch)
         torque, failed = advance(self.batch, self.params.substeps, self.qfrc_actuator)
         self.episode_step += 1
+        check_stable(self.batch, warnings_before, self.episode_step, self.physics)
         self.curriculum.total_steps += self.num_envs
         m = self._measure(torque)
         reward, terms = self.reward_function(self._reward_inputs(m))

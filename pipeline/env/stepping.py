@@ -10,11 +10,19 @@ acceleration sensors) once per control step.
 
 The forward pass recomputes the actuator forces at the final state, which is not the torque the robot
 applied; `advance` instead returns the actuator torque of every substep averaged over the control step.
+
+When a simulation blows up, MuJoCo prints a warning ("Nan, Inf or huge value in QACC"), resets that robot
+to its model's default pose and goes on, which would silently corrupt training. `instability_counts` before
+and `check_stable` after a control step turn its per-simulation warning counters into a
+`SimulationUnstableError` that names the robot, the step and the robot's randomized physics.
 """
 
 import mujoco
 import numpy as np
 from mujoco.batch import Batch, SimulationError
+
+from pipeline.env.randomization import PhysicalParameters
+from pipeline.errors import PipelineError
 
 _KEEP_STAGES = mujoco.mjtStage.mjSTAGE_VEL
 """Stage of all but the last substep: the next substep continues from it, at no extra cost."""
@@ -51,3 +59,49 @@ def advance(batch: Batch, substeps: int, qfrc_actuator: np.ndarray) -> tuple[np.
         total += qfrc_actuator  # this substep's actuator forces, computed before it integrated
     _run(lambda ids: batch.forward(ids, stage=mujoco.mjtStage.mjSTAGE_ACC), _alive(failed), failed)
     return total / substeps, failed
+
+
+INSTABILITY_WARNINGS = {
+    mujoco.mjtWarning.mjWARN_BADQPOS: "qpos",
+    mujoco.mjtWarning.mjWARN_BADQVEL: "qvel",
+    mujoco.mjtWarning.mjWARN_BADQACC: "qacc",
+}
+"""MuJoCo's warnings that mean a NaN, inf or huge value in the state (after each, MuJoCo reset the data)."""
+_WARNING_IDS = np.array([int(w) for w in INSTABILITY_WARNINGS])
+
+
+class SimulationUnstableError(PipelineError):
+    """A robot's simulation produced NaN, inf or huge values, so MuJoCo reset it and its results are invalid."""
+
+
+def instability_counts(batch: Batch) -> np.ndarray:
+    """(N, 3) how often each of INSTABILITY_WARNINGS fired in each simulation since its last reset."""
+    return batch.warning[:, _WARNING_IDS, 1].copy()
+
+
+def _describe(batch: Batch, before: np.ndarray, i: int, episode_step: int, physics: PhysicalParameters) -> str:
+    """One robot's instability: which values, at which dof, in which step, under which physics."""
+    rose = np.flatnonzero(batch.warning[i, _WARNING_IDS, 1] > before[i])
+    fields = ", ".join(
+        f"{list(INSTABILITY_WARNINGS.values())[k]} (dof {batch.warning[i, _WARNING_IDS[k], 0]})" for k in rose
+    )
+    return (
+        f"robot {i} in step {episode_step} of its episode: NaN, inf or huge values in {fields}; its physics: "
+        f"friction {physics.friction[i]:.4g}, added base mass {physics.added_base_mass[i]:+.4g} kg, "
+        f"motor strength {physics.motor_strength[i]:.4g}"
+    )
+
+
+def check_stable(batch: Batch, before: np.ndarray, episode_step: np.ndarray, physics: PhysicalParameters) -> None:
+    """Raise SimulationUnstableError if an instability warning fired since `before` (`instability_counts`).
+
+    `episode_step` (N,) is each robot's step count including the step just taken."""
+    unstable = np.flatnonzero(np.any(instability_counts(batch) > before, axis=1))
+    if unstable.size:
+        robots = "; ".join(_describe(batch, before, int(i), int(episode_step[i]), physics) for i in unstable[:5])
+        more = f" (and {unstable.size - 5} more robots)" if unstable.size > 5 else ""
+        raise SimulationUnstableError(
+            f"the simulation became unstable (MuJoCo reset the robots concerned, so this run is invalid): "
+            f"{robots}{more}. "
+            "Check the action gains (env.action) and the randomization ranges (env.randomization)."
+        )
