@@ -48,6 +48,7 @@ stages:
       - pipeline/env/randomization.py
       - pipeline/env/rewards.py
       - pipeline/env/sensing.py
+      - pipeline/env/stepping.py
       - pipeline/env/terrain_sampling.py
       - pipeline/env/vec_env.py
       - pipeline/errors.py
@@ -111,6 +112,7 @@ stages:
       - pipeline/env/randomization.py
       - pipeline/env/rewards.py
       - pipeline/env/sensing.py
+      - pipeline/env/stepping.py
       - pipeline/env/terrain_sampling.py
       - pipeline/env/vec_env.py
       - pipeline/errors.py
@@ -170,6 +172,7 @@ stages:
       - pipeline/env/randomization.py
       - pipeline/env/rewards.py
       - pipeline/env/sensing.py
+      - pipeline/env/stepping.py
       - pipeline/env/terrain_sampling.py
       - pipeline/env/vec_env.py
       - pipeline/errors.py
@@ -252,6 +255,7 @@ stages:
       - pipeline/env/randomization.py
       - pipeline/env/rewards.py
       - pipeline/env/sensing.py
+      - pipeline/env/stepping.py
       - pipeline/env/terrain_sampling.py
       - pipeline/env/vec_env.py
       - pipeline/errors.py
@@ -328,6 +332,7 @@ stages:
       - pipeline/env/randomization.py
       - pipeline/env/rewards.py
       - pipeline/env/sensing.py
+      - pipeline/env/stepping.py
       - pipeline/env/terrain_sampling.py
       - pipeline/env/vec_env.py
       - pipeline/errors.py
@@ -401,6 +406,7 @@ stages:
       - pipeline/env/randomization.py
       - pipeline/env/rewards.py
       - pipeline/env/sensing.py
+      - pipeline/env/stepping.py
       - pipeline/env/terrain_sampling.py
       - pipeline/env/vec_env.py
       - pipeline/errors.py

@@ -14,14 +14,19 @@ from env_fixtures import env_params, random_actions, terrains  # noqa: F401  (te
 
 import pipeline.env  # noqa: F401  (registers quadrl/Go2Terrain-v0)
 from pipeline import robot
+from pipeline.env.core import LocomotionCore
 from pipeline.env.curriculum import Curriculum
 from pipeline.env.gym_env import Go2TerrainEnv
+from pipeline.env.stance import zero_action_stance
+from pipeline.env.stepping import SimulationUnstableError
+from pipeline.errors import PipelineError
 from pipeline.env.observations import privileged
 from pipeline.env.vec_env import Go2VecEnv
 from pipeline.params import LEVEL_NAMES, ParamsError, validate_params
 from pipeline.params.env import (
     ActionParams,
     CurriculumParams,
+    EnvParams,
     ObservationParams,
     RandomizationParams,
     TerminationParams,
@@ -48,6 +53,7 @@ PRIVILEGED_SIZES = {
 FOOT_RADIUS = 0.022  # m, assets/go2.xml
 SPAWN_CLEARANCE = 0.005  # m, lowest foot above the ground at reset
 GO2_MASS = 15.2  # kg, shared/reference/go2_facts.md
+GO2_TORQUE_LIMITS = [23.7, 23.7, 45.43] * 4  # N*m, hip thigh calf per leg, shared/reference/go2_facts.md
 GRAVITY = 9.81
 
 
@@ -372,12 +378,65 @@ def test_get_attr_set_attr_env_method(terrains):
 
     with pytest.raises(ValueError, match="'nope'"):
         venv.env_method("set_level", "nope", indices=[0])
-    with pytest.raises(AttributeError, match="cannot be set per robot"):
-        venv.set_attr("level", "flat")
+    with pytest.raises(ValueError, match="'nope'"):
+        venv.set_attr("level", "nope", indices=[0])
     physics = venv.get_attr("physics")
     assert len(physics) == 2 and set(physics[0]) == {"friction", "added_base_mass", "motor_strength"}
     assert physics[1]["friction"] == venv.core.physics.friction[1]
     assert venv.env_is_wrapped(gymnasium.Wrapper) == [False, False]
+
+
+def test_env_method_reset_restarts_only_the_addressed_robot(terrains):
+    venv = Go2VecEnv(env_params(3, randomization=RandomizationParams(push_velocity=0.0)), terrains)
+    venv.reset()
+    for _ in range(3):
+        venv.step(np.zeros((3, 12)))
+    qpos = venv.core.qpos.copy()
+    (obs,) = venv.env_method("reset", indices=[1])
+    assert venv.get_attr("episode_step") == [3, 0, 3]
+    np.testing.assert_array_equal(venv.core.qpos[[0, 2]], qpos[[0, 2]])
+    assert not np.array_equal(venv.core.qpos[1], qpos[1])
+    assert obs.shape == (venv.core.layout.size,)
+    np.testing.assert_array_equal(obs, venv.get_attr("obs", 1)[0])
+
+
+def test_get_attr_obs_is_the_robots_own_row(terrains):
+    venv = Go2VecEnv(env_params(3), terrains)
+    observations = venv.reset()
+    (first,) = venv.get_attr("obs", 0)
+    assert first.shape == (venv.core.layout.size,)
+    np.testing.assert_array_equal(first, observations[0])
+    np.testing.assert_array_equal(np.stack(venv.get_attr("obs")), observations)
+
+
+def test_set_attr_level_addresses_only_the_given_robots(terrains):
+    venv = Go2VecEnv(env_params(3, curriculum=CurriculumParams(mode="fixed", level="flat")), terrains)
+    venv.reset()
+    venv.set_attr("level", "steep_slopes", indices=[2])
+    venv.reset()
+    assert venv.get_attr("level") == ["flat", "flat", "steep_slopes"]
+
+
+@pytest.mark.parametrize("name", ["batch", "obs_history", "_core", "step"])
+def test_unknown_robot_attributes_are_refused_with_what_is_supported(terrains, name):
+    venv = Go2VecEnv(env_params(2), terrains)
+    venv.reset()
+    with pytest.raises(AttributeError, match=rf"no attribute '{name}'.*'level'.*'obs'.*methods.*'set_level', 'reset'"):
+        venv.get_attr(name)
+    assert not venv.has_attr(name) and venv.has_attr("level")
+    with pytest.raises(AttributeError, match=rf"no method '{name}'.*'set_level', 'reset'"):
+        venv.env_method(name, indices=[0])
+    with pytest.raises(AttributeError, match=rf"'{name}' cannot be set; settable: \['level'\]"):
+        venv.set_attr(name, 1, indices=[0])
+
+
+def test_read_only_robot_attributes_and_properties_are_refused_where_they_do_not_apply(terrains):
+    venv = Go2VecEnv(env_params(2), terrains)
+    venv.reset()
+    with pytest.raises(AttributeError, match=r"'physics' cannot be set; settable: \['level'\]"):
+        venv.set_attr("physics", {"friction": 2.0})
+    with pytest.raises(AttributeError, match="no method 'level'"):
+        venv.env_method("level")  # an attribute, not a method
 
 
 # --- 8. curriculum -------------------------------------------------------------------------------
@@ -516,6 +575,30 @@ def test_motor_strength_in_pd_mode_scales_the_torque_not_the_target(terrains):
         np.testing.assert_allclose(data.qfrc_actuator[dof], 0.0, atol=1e-9)
 
 
+@pytest.mark.parametrize("strength", [0.6, 1.0, 1.7])
+def test_motor_strength_scales_the_gains_but_never_lifts_the_hardware_torque_limit(terrains, strength):
+    for mode in ("pd", "torque"):
+        randomization = RandomizationParams(motor_strength=(strength, strength), push_velocity=0.0)
+        core = LocomotionCore(env_params(2, action=ActionParams(mode=mode), randomization=randomization), terrains)
+        core.reset()
+        nominal = core.level_models[0]
+        limit = np.array(GO2_TORQUE_LIMITS) * min(strength, 1.0)  # weaker motors saturate earlier
+        for i in range(2):
+            model = core.batch.get_model(i)
+            act = robot.actuator_ids(model)
+            np.testing.assert_allclose(model.actuator_gainprm[act, 0], strength * nominal.actuator_gainprm[act, 0])
+            np.testing.assert_allclose(model.actuator_biasprm[act, 1:3], strength * nominal.actuator_biasprm[act, 1:3])
+            np.testing.assert_allclose(model.actuator_forcerange[act], np.stack([-limit, limit], axis=1))
+            np.testing.assert_array_equal(model.actuator_ctrlrange[act], nominal.actuator_ctrlrange[act])
+    # Torque mode: half an action gives half the limit x strength; a full one saturates at the limit.
+    dof = robot.joint_dof_addresses(core.models[0])
+    core.step(np.full((2, 12), 0.5))
+    np.testing.assert_allclose(core.measurements.joint_torque, np.tile(0.5 * strength * robot.TORQUE_LIMITS, (2, 1)))
+    core.step(np.ones((2, 12)))
+    np.testing.assert_allclose(core.measurements.joint_torque, np.tile(limit, (2, 1)))
+    assert np.all(np.abs(core.qfrc_actuator[:, dof]) <= np.array(GO2_TORQUE_LIMITS) + 1e-12)
+
+
 def test_randomized_friction_is_the_foot_ground_contact_friction(terrains):
     params = env_params(2, randomization=RandomizationParams(friction=(0.6, 0.7), push_velocity=0.0))
     venv = Go2VecEnv(params, terrains)
@@ -577,6 +660,26 @@ def test_pd_mode_ctrl_is_home_plus_scaled_clipped_action(terrains):
     clipped = np.clip(action, -1, 1)
     np.testing.assert_allclose(venv.core.ctrl, robot.HOME_JOINT_POSITIONS + 0.4 * clipped, rtol=1e-12)
     np.testing.assert_allclose(obs[:, venv.layout.slices["proprio.last_action"]], clipped, atol=1e-7)
+
+
+def test_zero_action_stance_of_the_default_gains_is_near_home(terrains):
+    """Action 0 means "hold the home pose": the default PD gains must roughly hold it on flat ground
+    (at kp 30 the base sank to 0.22 m, pitched 8 deg nose-up, rear knees 20 deg below home)."""
+    stance = zero_action_stance(EnvParams(), terrains)
+    assert stance.base_height > TerminationParams().min_base_height + 0.08  # far from the fall threshold
+    assert stance.base_height == pytest.approx(robot.HOME_BASE_HEIGHT, abs=0.02)
+    assert abs(stance.pitch_deg) < 3.0 and abs(stance.roll_deg) < 1.0
+    name, offset = stance.largest_joint_offset()
+    assert abs(np.degrees(offset)) < 10.0, f"{name} settles {np.degrees(offset):+.1f} deg from home"
+    assert set(stance.joint_offset) == set(robot.ACTUATOR_NAMES)
+
+
+def test_stance_reports_the_settled_pose_nose_up_positive(terrains):
+    """Weak gains let the rear knees sag more than the front ones: the base pitches nose-up (positive)."""
+    stance = zero_action_stance(EnvParams(action=ActionParams(kp=20.0, kd=0.5)), terrains, seconds=1.0)
+    assert stance.pitch_deg > 2.0
+    assert stance.joint_offset["RL_calf"] < stance.joint_offset["FL_calf"] < 0.0
+    assert stance.base_height < robot.HOME_BASE_HEIGHT - 0.04
 
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf])
@@ -666,3 +769,117 @@ def test_a_robot_that_masters_the_top_level_restarts_on_a_random_level():
     curriculum.levels[:] = 3
     curriculum.update(np.arange(200), np.full(200, 20.0), np.ones(200, dtype=bool), generators)
     assert set(curriculum.levels.tolist()) == {3}  # a fall never counts as mastering
+
+
+# --- 13. every reading from one state ------------------------------------------------------------
+
+
+def _copy_of_robot(core: LocomotionCore, i: int) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """Robot i's model and a fresh MjData holding robot i's integration state (qpos, qvel, ctrl, warm start)
+    as the batch has it now, with no derived field computed yet."""
+    model = core.models[i]
+    data = mujoco.MjData(model)
+    mujoco.mj_setState(model, data, core.batch.state[i], mujoco.mjtState.mjSTATE_INTEGRATION)
+    return model, data
+
+
+def _feet_on_terrain(model: mujoco.MjModel, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+    """Per foot (FL FR RL RR): whether it touches the terrain, and the summed world-frame force the terrain
+    exerts on it, from MuJoCo's contact list and mj_contactForce at the data's state."""
+    feet, terrain = list(robot.foot_geom_ids(model)), model.geom(TERRAIN_GEOM).id
+    touching, force = np.zeros(4, dtype=bool), np.zeros((4, 3))
+    for c in range(data.ncon):
+        contact = data.contact[c]
+        pair = (int(contact.geom1), int(contact.geom2))
+        if terrain not in pair or not set(pair) & set(feet):
+            continue
+        local = np.zeros(6)
+        mujoco.mj_contactForce(model, data, c, local)
+        on_geom2 = contact.frame.reshape(3, 3).T @ local[:3]  # the frame's x (normal) points from geom1 to geom2
+        foot = pair[1] if pair[0] == terrain else pair[0]
+        touching[feet.index(foot)] = True
+        force[feet.index(foot)] += on_geom2 if foot == pair[1] else -on_geom2
+    return touching, force
+
+
+def test_foot_contacts_and_forces_describe_the_current_state(terrains):
+    params = env_params(2, randomization=RandomizationParams(push_velocity=0.0))
+    core = LocomotionCore(params, terrains, seed=1)
+    core.reset()
+    actions = random_actions(5, 25, 2, scale=0.4)
+    for action in actions:
+        core.step(action)
+        m = core.measurements
+        for i in range(2):
+            model, data = _copy_of_robot(core, i)
+            mujoco.mj_forward(model, data)
+            touching, force = _feet_on_terrain(model, data)
+            np.testing.assert_array_equal(m.foot_contact[i], touching)
+            np.testing.assert_allclose(m.foot_force[i], force, atol=1e-6)
+            np.testing.assert_allclose(m.foot_pos[i], data.site_xpos[robot.site_ids(model, robot.FOOT_SITES)],
+                                       atol=1e-12)
+    assert m.foot_contact.any() and np.all(m.foot_force[m.foot_contact][:, 2] > 0)  # the ground pushes up
+
+
+def test_torque_reading_is_the_mean_of_the_substep_torques(terrains):
+    params = env_params(2, randomization=RandomizationParams(push_velocity=0.0))
+    core = LocomotionCore(params, terrains, seed=2)
+    core.reset()
+    for action in random_actions(6, 6, 2, scale=0.5):
+        before = [_copy_of_robot(core, i) for i in range(2)]
+        result = core.step(action)
+        for i, (model, data) in enumerate(before):
+            data.ctrl[:] = core.ctrl[i]  # this step's joint targets
+            dof = robot.joint_dof_addresses(model)
+            substep_torques = []
+            for _ in range(params.substeps):
+                mujoco.mj_step(model, data)
+                substep_torques.append(data.qfrc_actuator[dof].copy())
+            np.testing.assert_allclose(data.qpos, core.qpos[i], atol=1e-12)  # the same trajectory
+            mean = np.mean(substep_torques, axis=0)
+            np.testing.assert_allclose(core.measurements.joint_torque[i], mean, rtol=1e-9, atol=1e-9)
+            assert np.abs(substep_torques[-1] - mean).max() > 1e-3  # the last substep alone is another number
+            assert result.terms["joint_torque"][i] == pytest.approx(-4e-5 * np.sum(mean**2), rel=1e-12)
+
+
+
+# --- 14. instability is an error -----------------------------------------------------------------
+
+
+def _physics_text(core: LocomotionCore, i: int) -> str:
+    p = core.physics
+    return (f"friction {p.friction[i]:.4g}, added base mass {p.added_base_mass[i]:+.4g} kg, "
+            f"motor strength {p.motor_strength[i]:.4g}")
+
+
+def test_a_blown_up_velocity_raises_naming_the_robot_the_step_and_its_physics(terrains):
+    core = LocomotionCore(env_params(3), terrains, seed=0)
+    core.reset()
+    core.step(np.zeros((3, 12)))
+    qvel = core.qvel[1].copy()
+    qvel[6:] = 1e12  # rad/s: MuJoCo flags the state and resets the robot
+    core.qvel[1] = qvel
+    with pytest.raises(SimulationUnstableError) as raised:
+        core.step(np.zeros((3, 12)))
+    message = str(raised.value)
+    assert isinstance(raised.value, PipelineError)
+    assert "robot 1 in step 2 of its episode" in message and "qvel" in message
+    assert _physics_text(core, 1) in message
+    assert "robot 0" not in message and "robot 2" not in message
+
+
+def test_an_absurd_gain_on_the_model_raises_instead_of_a_silent_reset(terrains):
+    """params refuse motor_strength > 2, so the absurd gain is written on robot 2's model directly."""
+    core = LocomotionCore(env_params(3), terrains, seed=0)
+    core.reset()
+    model = core.models[2]
+    act = robot.actuator_ids(model)
+    model.actuator_gainprm[act, 0] *= 1e9
+    model.actuator_biasprm[act, 1:3] *= 1e9
+    model.actuator_forcerange[act] *= 1e9
+    core.batch.set_models(core.models)
+    with pytest.raises(SimulationUnstableError, match=r"robot 2 in step 1 of its episode: NaN, inf or huge values in qacc"):
+        core.step(np.full((3, 12), 0.5))
+    core.reset()  # rewrites every robot's actuators from its randomized physics and clears the counters
+    assert core.models[2].actuator_gainprm[act, 0].max() < 100.0
+    core.step(np.zeros((3, 12)))

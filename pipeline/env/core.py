@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-from mujoco.batch import Batch, SimulationError
+from mujoco.batch import Batch
 
 from pipeline import robot
 from pipeline.env.curriculum import Curriculum
@@ -21,6 +21,7 @@ from pipeline.env.observations import ObservationLayout, Sources, proprio_noise_
 from pipeline.env.randomization import ModelWriter, PhysicalParameters, draw_physical_parameters, draw_pushes
 from pipeline.env.rewards import RewardFunction, RewardInputs
 from pipeline.env.sensing import Measurements, RobotIndices, body_grid, measure
+from pipeline.env.stepping import advance, check_stable, instability_counts
 from pipeline.env.terrain_sampling import TerrainStack
 from pipeline.params import LEVEL_NAMES
 from pipeline.params.env import EnvParams
@@ -203,7 +204,8 @@ class LocomotionCore:
             self.qvel[ids] = qvel
 
     def step(self, actions: np.ndarray) -> StepResult:
-        """Apply one action per robot for one control period; no resets happen here."""
+        """Apply one action per robot for one control period; no resets happen here. Raises
+        `SimulationUnstableError` if MuJoCo found NaN, inf or huge values in a robot's state."""
         actions = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 12)
         if not np.all(np.isfinite(actions)):
             bad = np.flatnonzero(~np.all(np.isfinite(actions), axis=1))
@@ -211,14 +213,12 @@ class LocomotionCore:
         self.previous_action, self.action = self.action, np.clip(actions, -1.0, 1.0)
         self.ctrl[:] = self.control(self.action)
         self._apply_pushes()
-        failed = np.zeros(self.num_envs, dtype=bool)
-        try:
-            self.batch.step(nstep=self.params.substeps, stage=mujoco.mjtStage.mjSTAGE_VEL)
-        except SimulationError as error:
-            failed[error.ids] = True
+        warnings_before = instability_counts(self.batch)
+        torque, failed = advance(self.batch, self.params.substeps, self.qfrc_actuator)
         self.episode_step += 1
+        check_stable(self.batch, warnings_before, self.episode_step, self.physics)
         self.curriculum.total_steps += self.num_envs
-        m = self._measure()
+        m = self._measure(torque)
         reward, terms = self.reward_function(self._reward_inputs(m))
         terminated = self._fell(m) | failed
         reward = np.where(failed, 0.0, reward)
@@ -230,10 +230,12 @@ class LocomotionCore:
             observer(self, result)
         return result
 
-    def _measure(self) -> Measurements:
+    def _measure(self, qfrc_actuator: np.ndarray | None = None) -> Measurements:
+        """Measurements of the current state; joint torques from `qfrc_actuator` (N, nv), by default the
+        actuator forces MuJoCo computed at this state (after a step: the substeps' mean, see `advance`)."""
         self.measurements = measure(
-            self.qpos, self.qvel, self.sensordata, self.qfrc_actuator, self.indices, self.terrain,
-            self.model_levels, self.body_grid,
+            self.qpos, self.qvel, self.sensordata, self.qfrc_actuator if qfrc_actuator is None else qfrc_actuator,
+            self.indices, self.terrain, self.model_levels, self.body_grid,
         )
         return self.measurements
 
