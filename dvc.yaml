@@ -8,6 +8,7 @@ stages:
     deps:
       - pipeline/errors.py
       - pipeline/files.py
+      - pipeline/loading.py
       - pipeline/params/__init__.py
       - pipeline/params/base.py
       - pipeline/params/env.py
@@ -55,6 +56,7 @@ stages:
       - pipeline/evaluation/episodes.py
       - pipeline/files.py
       - pipeline/hashing.py
+      - pipeline/loading.py
       - pipeline/params/__init__.py
       - pipeline/params/base.py
       - pipeline/params/env.py
@@ -118,6 +120,7 @@ stages:
       - pipeline/evaluation/episodes.py
       - pipeline/files.py
       - pipeline/hashing.py
+      - pipeline/loading.py
       - pipeline/params/__init__.py
       - pipeline/params/base.py
       - pipeline/params/env.py
@@ -175,6 +178,7 @@ stages:
       - pipeline/evaluation/episodes.py
       - pipeline/files.py
       - pipeline/hashing.py
+      - pipeline/loading.py
       - pipeline/params/__init__.py
       - pipeline/params/base.py
       - pipeline/params/env.py
@@ -254,6 +258,7 @@ stages:
       - pipeline/evaluation/metrics.py
       - pipeline/evaluation/trace.py
       - pipeline/files.py
+      - pipeline/loading.py
       - pipeline/params/__init__.py
       - pipeline/params/base.py
       - pipeline/params/env.py
@@ -326,6 +331,7 @@ stages:
       - pipeline/evaluation/episodes.py
       - pipeline/files.py
       - pipeline/hashing.py
+      - pipeline/loading.py
       - pipeline/params/__init__.py
       - pipeline/params/base.py
       - pipeline/params/env.py
@@ -394,6 +400,7 @@ stages:
       - pipeline/evaluation/comparison.py
       - pipeline/files.py
       - pipeline/hashing.py
+      - pipeline/loading.py
       - pipeline/params/__init__.py
       - pipeline/params/base.py
       - pipeline/params/env.py

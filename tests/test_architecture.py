@@ -20,7 +20,7 @@ LAYERS = (
     ("terrain",),
     ("seeds",),
     ("params", "robot"),
-    ("files", "hashing"),
+    ("files", "hashing", "loading"),
     ("errors",),
 )
 """Floors of `pipeline`, top to bottom (the README's layout section). A module may import its own package

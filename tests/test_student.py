@@ -44,6 +44,8 @@ def _fake_rollouts(steps: int = 7, robots: int = 3, seed: int = 0) -> Rollouts:
 
 
 LAYOUT = [{"key": "proprio.x", "start": 0, "size": 5, "unit": "1", "description": "test"}]
+METADATA = {"observation_layout": LAYOUT, "teacher_model_hash": "0" * 16}
+"""What the rollouts stage writes beside the arrays, as far as the reader checks it."""
 
 
 def _spec(width: int, history: int) -> StudentSpec:
@@ -53,7 +55,7 @@ def _spec(width: int, history: int) -> StudentSpec:
 
 def test_dataset_round_trip(tmp_path: Path):
     data = _fake_rollouts()
-    manifest = save_rollouts(tmp_path, data, {"observation_layout": LAYOUT})
+    manifest = save_rollouts(tmp_path, data, METADATA)
     loaded, read = load_rollouts(tmp_path, expected_layout=LAYOUT)
     for name in ("proprio", "privileged", "action", "reward", "done", "terminated", "level", "episode"):
         np.testing.assert_array_equal(getattr(loaded, name), getattr(data, name))
@@ -61,7 +63,7 @@ def test_dataset_round_trip(tmp_path: Path):
 
 
 def test_truncated_file_is_refused(tmp_path: Path):
-    save_rollouts(tmp_path, _fake_rollouts(), {"observation_layout": LAYOUT})
+    save_rollouts(tmp_path, _fake_rollouts(), METADATA)
     path = tmp_path / "action.npy"
     path.write_bytes(path.read_bytes()[:-40])
     with pytest.raises(DatasetError, match=r"action\.npy: unreadable or truncated"):
@@ -69,7 +71,7 @@ def test_truncated_file_is_refused(tmp_path: Path):
 
 
 def test_wrong_schema_version_is_refused(tmp_path: Path):
-    save_rollouts(tmp_path, _fake_rollouts(), {"observation_layout": LAYOUT})
+    save_rollouts(tmp_path, _fake_rollouts(), METADATA)
     manifest = json.loads((tmp_path / "manifest.json").read_text())
     manifest["schema_version"] = 0
     (tmp_path / "manifest.json").write_text(json.dumps(manifest))
@@ -78,7 +80,7 @@ def test_wrong_schema_version_is_refused(tmp_path: Path):
 
 
 def test_layout_mismatch_is_refused(tmp_path: Path):
-    save_rollouts(tmp_path, _fake_rollouts(), {"observation_layout": LAYOUT})
+    save_rollouts(tmp_path, _fake_rollouts(), METADATA)
     other = [{**LAYOUT[0], "size": 6}]
     with pytest.raises(DatasetError, match="observation layout differs"):
         load_rollouts(tmp_path, expected_layout=other)

@@ -7,7 +7,7 @@ import pandas as pd
 
 from pipeline.params import LEVEL_NAMES
 from pipeline.reporting.inputs import read_json
-from pipeline.teacher.variants import SUMMARY_FILE
+from pipeline.teacher.variants import SUMMARY_FILE, variant_name, variant_stage
 from pipeline.teacher.train import read_log
 from pipeline.errors import PipelineError
 
@@ -22,41 +22,52 @@ class AblationError(PipelineError, ValueError):
     """An ablation folder that is missing or incomplete."""
 
 
-def _read_summary(path: Path) -> dict:
-    summary = read_json(path, RUN_COLUMNS + ("levels",), AblationError, "the variant did not finish; rerun `dvc repro`")
+def _read_summary(path: Path, rerun: str) -> dict:
+    summary = read_json(path, RUN_COLUMNS + ("levels",), AblationError, f"the variant did not finish; {rerun}", rerun)
+    levels = summary["levels"] if isinstance(summary["levels"], dict) else {}
     missing = [f"levels.{level}.distance" for level in LEVEL_NAMES
-               if "distance" not in summary["levels"].get(level, {})]
+               if not isinstance(levels.get(level), dict) or "distance" not in levels[level]]
     if missing:
-        raise AblationError(f"{path}: missing keys {missing}")
+        raise AblationError(f"{path}: missing keys {missing}; {rerun}")
     return summary
 
 
-def load_runs(folder: Path, expected: list[tuple[str, float, int]] | None = None) -> pd.DataFrame:
-    """One row per variant folder under `folder` (each holds metrics.json from `quadrl ablate`).
+def _run_row(variant: Path, rerun: str) -> dict:
+    summary = _read_summary(variant / SUMMARY_FILE, rerun)
+    distances = [summary["levels"][level]["distance"] for level in LEVEL_NAMES]
+    return {**{key: summary[key] for key in RUN_COLUMNS}, "folder": str(variant),
+            "hardest_level_distance": distances[-1], "mean_distance": float(np.mean(distances))}
 
-    With `expected` (schedule, ent_coef, seed) combinations, only those are kept (folders left over from a
-    larger matrix are ignored) and a missing one is an error.
+
+def load_runs(folder: Path, expected: list[tuple[str, float, int]] | None = None) -> pd.DataFrame:
+    """One row per variant under `folder` (each variant's folder holds metrics.json from `quadrl ablate`).
+
+    With `expected` (schedule, ent_coef, seed) combinations, only their folders are read, by the names
+    `variant_name` gives them; any other folder (a backup copy, a variant of a larger matrix, an unfinished
+    leftover) is ignored. A missing or unfinished expected variant is an error naming the stage to rerun.
+    Without `expected`, every folder is read.
     """
     folder = Path(folder)
     if not folder.is_dir():
         raise AblationError(f"{folder}: no ablation folder (run the `ablate` stage first)")
-    rows = []
-    for variant in sorted(path for path in folder.iterdir() if path.is_dir()):
-        summary = _read_summary(variant / SUMMARY_FILE)
-        distances = [summary["levels"][level]["distance"] for level in LEVEL_NAMES]
-        rows.append({**{key: summary[key] for key in RUN_COLUMNS}, "folder": str(variant),
-                     "hardest_level_distance": distances[-1], "mean_distance": float(np.mean(distances))})
-    if not rows:
-        raise AblationError(f"{folder}: no variant folders")
-    runs = pd.DataFrame(rows)
     if expected is None:
-        return runs
-    keys = list(zip(runs.schedule, runs.ent_coef.astype(float), runs.seed.astype(int), strict=True))
-    wanted = {(schedule, float(ent_coef), int(seed)) for schedule, ent_coef, seed in expected}
-    missing = sorted(wanted - set(keys))
+        rows = [_run_row(path, "rerun `dvc repro`") for path in sorted(p for p in folder.iterdir() if p.is_dir())]
+        if not rows:
+            raise AblationError(f"{folder}: no variant folders")
+        return pd.DataFrame(rows)
+    missing = [combo for combo in expected if not (folder / variant_name(*combo)).is_dir()]
     if missing:
-        raise AblationError(f"{folder}: no finished variant for (schedule, ent_coef, seed) {missing}; rerun `dvc repro`")
-    return runs[[key in wanted for key in keys]].reset_index(drop=True)
+        stages = " ".join(variant_stage(*combo) for combo in missing)
+        raise AblationError(f"{folder}: no finished variant for (schedule, ent_coef, seed) {missing}; rerun "
+                            f"`dvc repro {stages}`")
+    rows = []
+    for combo in expected:
+        variant, rerun = folder / variant_name(*combo), f"rerun `dvc repro {variant_stage(*combo)}`"
+        rows.append(_run_row(variant, rerun))
+        if rows[-1]["variant"] != variant.name:
+            raise AblationError(f"{variant / SUMMARY_FILE}: holds the summary of variant {rows[-1]['variant']!r}, "
+                                f"not of {variant.name!r} (a copied folder?); {rerun}")
+    return pd.DataFrame(rows)
 
 
 def summarize_runs(runs: pd.DataFrame) -> pd.DataFrame:

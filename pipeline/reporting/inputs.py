@@ -1,11 +1,11 @@
 """Reading the JSON files other stages wrote, with errors that name the file and what is wrong."""
 
-import json
 from pathlib import Path
 
 import pandas as pd
 
 from pipeline.errors import PipelineError
+from pipeline.loading import read_json_object
 from pipeline.params import LEVEL_NAMES
 
 
@@ -14,19 +14,14 @@ class ReportInputError(PipelineError, ValueError):
 
 
 
-def read_json(path: Path, required: tuple[str, ...], error: type[ValueError], missing_hint: str) -> dict:
-    """The JSON object in `path`; `error` names the file if it is missing, unparsable or lacks a `required` key."""
+def read_json(path: Path, required: tuple[str, ...], error: type[PipelineError], missing_hint: str,
+              advice: str | None = None) -> dict:
+    """The JSON object in `path`; `error` names the file if it is missing (with `missing_hint`), unparsable or
+    lacks a `required` key (with `advice`, by default `missing_hint`)."""
     path = Path(path)
     if not path.is_file():
         raise error(f"{path}: missing ({missing_hint})")
-    try:
-        content = json.loads(path.read_text())
-    except json.JSONDecodeError as problem:
-        raise error(f"{path}: not valid JSON ({problem})") from None
-    missing = [key for key in required if not isinstance(content, dict) or key not in content]
-    if missing:
-        raise error(f"{path}: missing keys {missing}")
-    return content
+    return read_json_object(path, error, advice or missing_hint, required)
 
 
 EVALUATION_METRICS = ("episodes", "success_rate", "fall_rate", "forward_velocity", "distance", "cost_of_transport",

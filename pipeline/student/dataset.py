@@ -18,9 +18,13 @@ import numpy as np
 
 from pipeline.files import atomic_path, atomic_write_text, sha256_of
 from pipeline.errors import PipelineError
+from pipeline.loading import load_or_name, read_json_object, require_keys
 
 SCHEMA_VERSION = 1
 MANIFEST_FILE = "manifest.json"
+REQUIRED_KEYS = ("arrays", "teacher_model_hash")
+"""What every manifest holds beside its schema version (the student checks the teacher hash)."""
+ADVICE = "rerun `quadrl rollouts` (the stage that writes it)"
 FIELDS = {
     "proprio": np.float32,
     "privileged": np.float32,
@@ -75,8 +79,11 @@ class Rollouts:
 
 
 def save_rollouts(folder: Path, rollouts: Rollouts, metadata: dict) -> dict:
-    """Write every field, then the manifest (so an interrupted write has no manifest)."""
+    """Write every field, then the manifest (so an interrupted write has no manifest). `metadata` must hold
+    `teacher_model_hash`, which every reader checks."""
     folder = Path(folder)
+    if "teacher_model_hash" not in metadata:
+        raise ValueError("rollouts metadata needs the teacher_model_hash of the teacher that recorded them")
     arrays = {}
     for name, dtype in FIELDS.items():
         array = np.ascontiguousarray(getattr(rollouts, name), dtype=dtype)
@@ -90,17 +97,24 @@ def save_rollouts(folder: Path, rollouts: Rollouts, metadata: dict) -> dict:
 
 
 def read_manifest(folder: Path) -> dict:
+    """The manifest of a rollouts folder, with what the readers use of it: the arrays' entries and the hash of
+    the teacher that recorded them (`teacher_model_hash`)."""
     path = Path(folder) / MANIFEST_FILE
     if not path.is_file():
         raise DatasetError(f"{path}: rollouts manifest not found (run `quadrl rollouts` first)")
-    try:
-        manifest = json.loads(path.read_text())
-    except json.JSONDecodeError as error:
-        raise DatasetError(f"{path}: not valid JSON ({error})") from None
+    manifest = read_json_object(path, DatasetError, ADVICE)
     if manifest.get("schema_version") != SCHEMA_VERSION:
         raise DatasetError(
             f"{path}: schema_version {manifest.get('schema_version')!r}, this code reads version {SCHEMA_VERSION}"
         )
+    require_keys(manifest, REQUIRED_KEYS, path, DatasetError, ADVICE)
+    arrays = manifest["arrays"]
+    if not isinstance(arrays, dict):
+        raise DatasetError(f"{path}: arrays is {type(arrays).__name__}, expected an object of fields; {ADVICE}")
+    for name, entry in arrays.items():
+        if not (isinstance(entry, dict) and {"shape", "dtype", "sha256"} <= set(entry)):
+            raise DatasetError(f"{path}: arrays.{name} {entry!r}, expected an object with shape, dtype and sha256; "
+                               f"{ADVICE}")
     return manifest
 
 
@@ -119,10 +133,8 @@ def load_rollouts(folder: Path, expected_layout: list[dict] | None = None) -> tu
         path = folder / f"{name}.npy"
         if entry is None or not path.is_file():
             raise DatasetError(f"{path}: field {name!r} is missing")
-        try:
-            array = np.load(path, allow_pickle=False)
-        except (ValueError, EOFError, OSError) as error:
-            raise DatasetError(f"{path}: unreadable or truncated ({error})") from None
+        array = load_or_name(path, lambda p: np.load(p, allow_pickle=False), DatasetError, ADVICE,
+                             "unreadable or truncated")
         if list(array.shape) != entry["shape"] or str(array.dtype) != entry["dtype"]:
             raise DatasetError(
                 f"{path}: shape {list(array.shape)} {array.dtype}, manifest says {entry['shape']} {entry['dtype']}"

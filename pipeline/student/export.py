@@ -16,8 +16,9 @@ from pathlib import Path
 import torch
 
 from pipeline.env.observations import ObservationLayout
-from pipeline.errors import MissingInputError
+from pipeline.errors import MissingInputError, PipelineError
 from pipeline.files import atomic_path, atomic_write_text
+from pipeline.loading import load_or_name, read_json_object, require_keys
 from pipeline.student.network import StudentNetwork
 from pipeline.student.spec import StudentSpec
 from pipeline.student.train import StudentDriver, StudentEnvPolicy
@@ -26,6 +27,11 @@ WEIGHTS_FILE = "student.pt"
 SCRIPT_FILE = "student_script.pt"
 NORMALIZATION_FILE = "normalization.json"
 STUDENT_FILES = (WEIGHTS_FILE, SCRIPT_FILE, NORMALIZATION_FILE)
+ADVICE = "rerun `quadrl student` (the stage that writes it)"
+
+
+class StudentFileError(PipelineError, ValueError):
+    """An exported student file that is empty, truncated or not what `export_student` writes."""
 
 
 def export_student(network: StudentNetwork, folder: Path, settings: dict) -> None:
@@ -50,14 +56,28 @@ def export_student(network: StudentNetwork, folder: Path, settings: dict) -> Non
     atomic_write_text(folder / NORMALIZATION_FILE, json.dumps(stats) + "\n")
 
 
+def _existing(model_dir: Path, name: str) -> Path:
+    path = Path(model_dir) / name
+    if not path.is_file():
+        raise MissingInputError(f"{path}: student file missing (run `quadrl student` first)")
+    return path
+
+
+def _read_config(path: Path) -> dict:
+    return torch.load(path, map_location="cpu", weights_only=True)["config"]
+
+
 def load_spec(model_dir: Path, layout: ObservationLayout) -> StudentSpec:
     """The `StudentSpec` of the student exported to `model_dir`, read from `student.pt` in `layout`; refused
-    when `student.pt` or `normalization.json` disagrees with it."""
-    weights, normalization = Path(model_dir) / WEIGHTS_FILE, Path(model_dir) / NORMALIZATION_FILE
-    config = torch.load(weights, map_location="cpu", weights_only=True)["config"]
+    when `student.pt` or `normalization.json` is damaged or disagrees with it."""
+    weights, normalization = _existing(model_dir, WEIGHTS_FILE), _existing(model_dir, NORMALIZATION_FILE)
+    config = load_or_name(weights, _read_config, StudentFileError, ADVICE)
+    if not isinstance(config, dict):
+        raise StudentFileError(f"{weights}: config is {type(config).__name__}, expected a dict; {ADVICE}")
+    require_keys(config, ("features", "history_steps", "input_dim"), weights, StudentFileError, ADVICE)
     spec = StudentSpec.from_indices(config["features"], config["history_steps"], layout, weights)
     spec.check_file(weights, input_dim=config["input_dim"])
-    stats = json.loads(normalization.read_text())
+    stats = read_json_object(normalization, StudentFileError, ADVICE, required=("mean", "history_steps"))
     spec.check_file(normalization, history_steps=stats["history_steps"], input_dim=len(stats["mean"]))
     return spec
 
@@ -65,10 +85,9 @@ def load_spec(model_dir: Path, layout: ObservationLayout) -> StudentSpec:
 def load_student_policy(model_dir: Path, layout: ObservationLayout) -> StudentEnvPolicy:
     """The exported student (its TorchScript file, carrying the spec `load_spec` reads) as a policy of full
     observations laid out as `layout`."""
-    model_dir = Path(model_dir)
     for name in STUDENT_FILES:
-        if not (model_dir / name).is_file():
-            raise MissingInputError(f"{model_dir / name}: student file missing (run `quadrl student` first)")
-    network = torch.jit.load(str(model_dir / SCRIPT_FILE), map_location="cpu")
+        _existing(model_dir, name)
+    network = load_or_name(Path(model_dir) / SCRIPT_FILE, lambda path: torch.jit.load(str(path), map_location="cpu"),
+                           StudentFileError, ADVICE)
     network.spec = load_spec(model_dir, layout)
     return StudentDriver(network).policy()

@@ -13,20 +13,27 @@ or repeated run starts from scratch and only a run that was killed resumes.
 import json
 import shutil
 import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TypeVar
 
 from pipeline.files import atomic_write_text
 from pipeline.errors import PipelineError
+from pipeline.loading import load_or_name
 
 STATE_FILE = "state.json"
 MODEL_FILE = "model.zip"
 NORMALIZER_FILE = "vecnormalize.pkl"
 LOG_FILE = "log.csv"
+MANIFEST_FILE = "manifest.json"
+"""Beside the final model (not in a checkpoint): what the training wrote about it, `observation_layout` among
+others."""
+T = TypeVar("T")
 
 
 class CheckpointError(PipelineError, RuntimeError):
-    """A checkpoint folder whose state file cannot be read."""
+    """A checkpoint folder whose state file or checkpoint files cannot be read."""
 
 
 @dataclass(frozen=True)
@@ -46,6 +53,14 @@ class Checkpoint:
     @property
     def log(self) -> Path:
         return self.folder / LOG_FILE
+
+    def load(self, path: Path, load: Callable[[Path], T]) -> T:
+        """`load(path)` of one of this checkpoint's files; missing or damaged, a `CheckpointError` naming it
+        and the checkpoint folder to delete (a resumed run would train on from a broken state)."""
+        advice = f"delete {self.folder.parent} to train from scratch"
+        if not path.is_file():
+            raise CheckpointError(f"{path}: missing from the checkpoint {self.folder}; {advice}")
+        return load_or_name(path, load, CheckpointError, advice, "damaged checkpoint file")
 
 
 class CheckpointStore:

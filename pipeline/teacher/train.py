@@ -16,14 +16,13 @@ from pipeline.files import atomic_path, atomic_write_text, exclusive_lock
 from pipeline.hashing import config_hash
 from pipeline.params import Params
 from pipeline.seeds import seed_for
-from pipeline.teacher.checkpoints import MODEL_FILE, NORMALIZER_FILE, Checkpoint, CheckpointStore
+from pipeline.teacher.checkpoints import MANIFEST_FILE, MODEL_FILE, NORMALIZER_FILE, Checkpoint, CheckpointStore
 from pipeline.teacher.monitor import TrainingMonitor
 from pipeline.teacher.ppo import AdaptivePPO, make_ppo
 from pipeline.terrain.store import load_terrains
 
 OBSERVATION_CLIP = 10.0
 """Normalized observations are clipped to +-this."""
-MANIFEST_FILE = "manifest.json"
 NOT_SAVED = ("start_time", "_old_distribution", "ep_info_buffer", "ep_success_buffer")
 """PPO attributes left out of model.zip: the wall-clock start, the adaptive rule's per-update cache and SB3's
 episode-info buffers (wall times in them). None is needed to load, resume or run the policy, and without
@@ -74,6 +73,17 @@ def read_log(path: Path) -> list[dict]:
         return [{k: float(v) if v != "" else math.nan for k, v in row.items()} for row in csv.DictReader(handle)]
 
 
+def read_checkpoint_log(path: Path) -> list[dict]:
+    """The log of a checkpoint: empty (nothing logged yet) or rows with their iteration and wall time (the
+    resumed run numbers its iterations and clocks on from the last row)."""
+    if path.stat().st_size == 0:
+        return []
+    rows = read_log(path)
+    if not rows or not {"iteration", "wall_time"} <= set(rows[-1]):
+        raise ValueError("not a training log with iteration and wall_time columns")
+    return rows
+
+
 def _save_model_files(model: AdaptivePPO, normalizer: VecNormalize, folder: Path) -> None:
     with atomic_path(folder / MODEL_FILE) as temporary:  # the temporary name ends in .zip, as SB3 wants
         model.save(temporary, exclude=list(NOT_SAVED))
@@ -99,9 +109,9 @@ def _train(params: Params, terrain_dir: Path, outputs: TeacherOutputs, show_prog
     env = Go2VecEnv(teacher_env_params(params), terrains, seed=seed)
     resumed: Checkpoint | None = store.latest()
     if resumed is not None:
-        normalizer = VecNormalize.load(str(resumed.normalizer), env)
-        model = AdaptivePPO.load(resumed.model, env=normalizer, device="cpu")
-        rows = read_log(resumed.log)
+        normalizer = resumed.load(resumed.normalizer, lambda path: VecNormalize.load(str(path), env))
+        model = resumed.load(resumed.model, lambda path: AdaptivePPO.load(path, env=normalizer, device="cpu"))
+        rows = resumed.load(resumed.log, read_checkpoint_log)
         print(f"teacher: resuming from {resumed.folder} at {resumed.timesteps} steps")
     else:
         normalizer = VecNormalize(env, norm_obs=True, norm_reward=True, clip_obs=OBSERVATION_CLIP, gamma=settings.ppo.gamma)

@@ -20,6 +20,11 @@ def variant_name(schedule: str, ent_coef: float, seed: int) -> str:
     return f"{schedule}-ent{ent_coef}-seed{seed}"
 
 
+def variant_stage(schedule: str, ent_coef: float, seed: int) -> str:
+    """The `dvc.yaml` stage that trains the variant (DVC names a matrix stage by its values)."""
+    return f"ablate@{schedule}-{ent_coef}-{seed}"
+
+
 def variant_params(params: Params, schedule: str, ent_coef: float, seed: int) -> Params:
     """`params` with the variant's teacher settings (validated like any params file)."""
     raw = params.model_dump(mode="json")

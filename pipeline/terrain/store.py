@@ -9,12 +9,14 @@ The metadata file is written last, so an interrupted write leaves no readable te
 """
 
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from pipeline.files import atomic_path, atomic_write_text, sha256_of
+from pipeline.loading import load_or_name, read_json_object, require_keys
 from pipeline.params import LEVEL_NAMES, TerrainParams
 from pipeline.terrain.generate import spawn_x
 from pipeline.terrain.heightfield import Heightfield
@@ -23,6 +25,7 @@ from pipeline.errors import PipelineError
 SCHEMA_VERSION = 1
 METADATA_FILE = "terrain.json"
 SPLITS = ("train", "eval")
+ADVICE = "rerun `quadrl terrain` (the stage that writes it)"
 
 
 class TerrainFileError(PipelineError, ValueError):
@@ -71,20 +74,54 @@ def read_metadata(folder: Path) -> dict:
     path = Path(folder) / METADATA_FILE
     if not path.is_file():
         raise TerrainFileError(f"{path}: terrain metadata not found (run `quadrl terrain` first)")
-    try:
-        metadata = json.loads(path.read_text())
-    except json.JSONDecodeError as error:
-        raise TerrainFileError(f"{path}: not valid JSON ({error})") from None
+    metadata = read_json_object(path, TerrainFileError, ADVICE)
     version = metadata.get("schema_version")
     if version != SCHEMA_VERSION:
         raise TerrainFileError(f"{path}: schema_version {version!r}, this code reads version {SCHEMA_VERSION}")
     if metadata.get("levels") != list(LEVEL_NAMES):
         raise TerrainFileError(f"{path}: levels {metadata.get('levels')!r}, expected {list(LEVEL_NAMES)}")
+    _check_fields(path, metadata)
     return metadata
 
 
+def _check_fields(path: Path, metadata: dict) -> None:
+    """What the reader uses of the metadata: the grid spacing, the shape, the spawn point and every level's
+    file entry."""
+    require_keys(metadata, ("files", "resolution", "shape", "spawn"), path, TerrainFileError, ADVICE)
+    resolution, shape, spawn = metadata["resolution"], metadata["shape"], metadata["spawn"]
+    problems = []
+    if not _is_number(resolution) or not resolution > 0:
+        problems.append(f"resolution {resolution!r}, expected a positive grid spacing in metres")
+    if not (isinstance(shape, list) and len(shape) == 2 and all(isinstance(n, int) and n >= 2 for n in shape)):
+        problems.append(f"shape {shape!r}, expected [rows, columns] of at least 2 each")
+    if not (isinstance(spawn, dict) and _is_number(spawn.get("x"))):
+        problems.append(f"spawn {spawn!r}, expected an object with a number x")
+    for split in SPLITS:
+        for name in LEVEL_NAMES:
+            entry = _lookup(metadata, "files", split, name)
+            if not (isinstance(entry, dict) and all(isinstance(entry.get(key), str) for key in ("file", "sha256"))):
+                problems.append(f"files.{split}.{name} {entry!r}, expected an object with file and sha256")
+    if problems:
+        raise TerrainFileError(f"{path}: {'; '.join(problems)}; {ADVICE}")
+
+
+def _lookup(content, *keys):
+    """`content[k1][k2]...`, or None where a level is missing or not an object."""
+    for key in keys:
+        content = content.get(key) if isinstance(content, dict) else None
+    return content
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _read_heights(path: Path, resolution: float) -> Heightfield:
+    return Heightfield(np.load(path, allow_pickle=False), resolution)
+
+
 def load_terrains(folder: Path | str, split: str = "train") -> TerrainSet:
-    """Read one split, checking every file's hash and shape against the metadata."""
+    """Read one split, checking every file's hash, contents and shape against the metadata."""
     folder = Path(folder)
     if split not in SPLITS:
         raise ValueError(f"split must be one of {SPLITS}, got {split!r}")
@@ -97,10 +134,11 @@ def load_terrains(folder: Path | str, split: str = "train") -> TerrainSet:
             raise TerrainFileError(f"{path}: heightfield of level {name!r} ({split}) is missing")
         if sha256_of(path) != entry["sha256"]:
             raise TerrainFileError(f"{path}: contents do not match the hash in {METADATA_FILE} (corrupted or edited)")
-        heights = np.load(path, allow_pickle=False)
-        if list(heights.shape) != metadata["shape"]:
-            raise TerrainFileError(f"{path}: shape {list(heights.shape)}, metadata says {metadata['shape']}")
-        levels[name] = Heightfield(heights, metadata["resolution"])
+        field = load_or_name(path, lambda p: _read_heights(p, metadata["resolution"]), TerrainFileError, ADVICE,
+                             "not a heightfield of finite numbers")
+        if list(field.heights.shape) != metadata["shape"]:
+            raise TerrainFileError(f"{path}: shape {list(field.heights.shape)}, metadata says {metadata['shape']}")
+        levels[name] = field
     return TerrainSet(levels=levels, spawn_x=metadata["spawn"]["x"], metadata=metadata)
 
 
