@@ -8,6 +8,7 @@ stages:
     deps:
       - pipeline/errors.py
       - pipeline/files.py
+      - pipeline/loading.py
       - pipeline/params/__init__.py
       - pipeline/params/base.py
       - pipeline/params/env.py
@@ -56,6 +57,7 @@ stages:
       - pipeline/evaluation/episodes.py
       - pipeline/files.py
       - pipeline/hashing.py
+      - pipeline/loading.py
       - pipeline/params/__init__.py
       - pipeline/params/base.py
       - pipeline/params/env.py
@@ -120,6 +122,7 @@ stages:
       - pipeline/evaluation/episodes.py
       - pipeline/files.py
       - pipeline/hashing.py
+      - pipeline/loading.py
       - pipeline/params/__init__.py
       - pipeline/params/base.py
       - pipeline/params/env.py
@@ -181,6 +184,7 @@ stages:
       - pipeline/evaluation/episodes.py
       - pipeline/files.py
       - pipeline/hashing.py
+      - pipeline/loading.py
       - pipeline/params/__init__.py
       - pipeline/params/base.py
       - pipeline/params/env.py
@@ -264,6 +268,7 @@ stages:
       - pipeline/evaluation/metrics.py
       - pipeline/evaluation/trace.py
       - pipeline/files.py
+      - pipeline/loading.py
       - pipeline/params/__init__.py
       - pipeline/params/base.py
       - pipeline/params/env.py
@@ -340,6 +345,7 @@ stages:
       - pipeline/evaluation/episodes.py
       - pipeline/files.py
       - pipeline/hashing.py
+      - pipeline/loading.py
       - pipeline/params/__init__.py
       - pipeline/params/base.py
       - pipeline/params/env.py
@@ -414,6 +420,7 @@ stages:
       - pipeline/evaluation/comparison.py
       - pipeline/files.py
       - pipeline/hashing.py
+      - pipeline/loading.py
       - pipeline/params/__init__.py
       - pipeline/params/base.py
       - pipeline/params/env.py
