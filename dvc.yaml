@@ -73,6 +73,7 @@ stages:
       - pipeline/teacher/__init__.py
       - pipeline/teacher/checkpoints.py
       - pipeline/teacher/guard.py
+      - pipeline/teacher/model_file.py
       - pipeline/teacher/monitor.py
       - pipeline/teacher/policy.py
       - pipeline/teacher/ppo.py
@@ -210,6 +211,7 @@ stages:
       - pipeline/teacher/__init__.py
       - pipeline/teacher/checkpoints.py
       - pipeline/teacher/guard.py
+      - pipeline/teacher/model_file.py
       - pipeline/teacher/monitor.py
       - pipeline/teacher/policy.py
       - pipeline/teacher/ppo.py
@@ -361,6 +363,7 @@ stages:
       - pipeline/teacher/__init__.py
       - pipeline/teacher/checkpoints.py
       - pipeline/teacher/guard.py
+      - pipeline/teacher/model_file.py
       - pipeline/teacher/monitor.py
       - pipeline/teacher/policy.py
       - pipeline/teacher/ppo.py
@@ -445,6 +448,7 @@ stages:
       - pipeline/teacher/__init__.py
       - pipeline/teacher/checkpoints.py
       - pipeline/teacher/guard.py
+      - pipeline/teacher/model_file.py
       - pipeline/teacher/monitor.py
       - pipeline/teacher/ppo.py
       - pipeline/teacher/schedules.py

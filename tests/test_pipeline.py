@@ -25,11 +25,14 @@ def _run(args: list[str], cwd: Path, stdout_only: bool = False) -> str:
 @pytest.fixture(scope="module")
 def repo_copy(tmp_path_factory) -> Path:
     """The project's files (tracked and untracked-but-not-ignored) in a fresh git repo, tiny params."""
+    return _fresh_copy(tmp_path_factory.mktemp("repo"))
+
+
+def _fresh_copy(target: Path) -> Path:
     listing = subprocess.run(
         ["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z"],
         cwd=REPO_ROOT, capture_output=True, text=True, check=True,
     ).stdout
-    target = tmp_path_factory.mktemp("repo")
     for relative in filter(None, listing.split("\0")):
         source = REPO_ROOT / relative
         if source.is_file() and not relative.startswith(("data/", "dvc.lock")):
@@ -97,3 +100,26 @@ def test_dvc_exp_run_temp_with_a_set_param(repo_copy: Path):
     assert revision["params"]["params.yaml"]["data"]["teacher"]["ppo"]["ent_coef"] == 0.0
     assert "reports/metrics.json" in revision["metrics"]
     assert (repo_copy / "params.yaml").read_text() == before  # --temp leaves the workspace alone
+
+
+def _lock_outputs(repo: Path) -> dict[str, str]:
+    """Every output's hash in `dvc.lock`, by path."""
+    lock = yaml.safe_load((repo / "dvc.lock").read_text())["stages"]
+    return {out["path"]: out["md5"] for stage in lock.values() for out in stage.get("outs", [])}
+
+
+def test_two_fresh_rebuilds_give_the_same_bytes(repo_copy: Path, tmp_path: Path):
+    """Same params and code, two clones in two folders: every output is the same bytes, except the declared
+    timing files (wall times) and the Rerun recordings, whose row and chunk ids Rerun 0.41 stamps with the
+    clock; those must hold the same content."""
+    _run(["dvc", "repro"], repo_copy)
+    other = _fresh_copy(tmp_path / "other")
+    _run(["dvc", "repro"], other)
+    first, second = _lock_outputs(repo_copy), _lock_outputs(other)
+    assert set(first) == set(second)
+    set_aside = {path for path in first if path.startswith("reports/timing/") or path.startswith("data/recordings/")}
+    differing = sorted(path for path in first if first[path] != second[path] and path not in set_aside)
+    assert differing == [], f"outputs that differ between two fresh rebuilds: {differing}"
+    for recording in sorted((repo_copy / "data" / "recordings").rglob("*.rrd")):
+        twin = other / recording.relative_to(repo_copy)
+        _run([str(BIN / "rerun"), "rrd", "compare", "--unordered", str(recording), str(twin)], repo_copy)

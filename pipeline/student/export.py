@@ -27,11 +27,32 @@ WEIGHTS_FILE = "student.pt"
 SCRIPT_FILE = "student_script.pt"
 NORMALIZATION_FILE = "normalization.json"
 STUDENT_FILES = (WEIGHTS_FILE, SCRIPT_FILE, NORMALIZATION_FILE)
+DROPPED_RECORDS = (".debug_pkl", ".data/serialization_id")
+"""TorchScript records left out of the exported file (see `_without_debug_records`)."""
 ADVICE = "rerun `quadrl student` (the stage that writes it)"
 
 
 class StudentFileError(PipelineError, ValueError):
     """An exported student file that is empty, truncated or not what `export_student` writes."""
+
+
+def _without_debug_records(path: Path) -> None:
+    """Rewrite a TorchScript archive without its debug records: they hold the absolute path of the source
+    files that were traced, so the same network saved from two clones would differ. The serialization id is a
+    hash of the remaining records, written by torch's own archive writer (records stay aligned)."""
+    reader = torch._C.PyTorchFileReader(str(path))
+    records = {name: reader.get_record(name) for name in sorted(reader.get_all_records())
+               if not name.endswith(DROPPED_RECORDS)}
+    del reader
+    clean = path.parent / "clean" / path.name  # the archive's folder name comes from the file name
+    clean.parent.mkdir()
+    writer = torch._C.PyTorchFileWriter(str(clean))
+    for name, data in records.items():
+        writer.write_record(name, data, len(data))
+    writer.write_end_of_file()
+    del writer
+    clean.replace(path)
+    clean.parent.rmdir()
 
 
 def export_student(network: StudentNetwork, folder: Path, settings: dict) -> None:
@@ -52,6 +73,7 @@ def export_student(network: StudentNetwork, folder: Path, settings: dict) -> Non
         scripted = torch.jit.trace(network.eval(), torch.zeros(2, spec.history_steps, spec.input_dim))
     with atomic_path(folder / SCRIPT_FILE) as temporary:
         scripted.save(str(temporary))
+        _without_debug_records(temporary)
     stats = {"mean": network.mean.tolist(), "std": network.std.tolist(), "history_steps": spec.history_steps}
     atomic_write_text(folder / NORMALIZATION_FILE, json.dumps(stats) + "\n")
 

@@ -17,6 +17,7 @@ from pipeline.hashing import config_hash
 from pipeline.params import Params
 from pipeline.seeds import seed_for
 from pipeline.teacher.checkpoints import MANIFEST_FILE, MODEL_FILE, NORMALIZER_FILE, Checkpoint, CheckpointStore
+from pipeline.teacher.model_file import make_reproducible
 from pipeline.teacher.monitor import TrainingMonitor
 from pipeline.teacher.ppo import AdaptivePPO, make_ppo
 from pipeline.terrain.store import load_terrains
@@ -94,6 +95,7 @@ def read_checkpoint_log(path: Path) -> list[dict]:
 def _save_model_files(model: AdaptivePPO, normalizer: VecNormalize, folder: Path) -> None:
     with atomic_path(folder / MODEL_FILE) as temporary:  # the temporary name ends in .zip, as SB3 wants
         model.save(temporary, exclude=list(NOT_SAVED))
+        make_reproducible(temporary)
     with atomic_path(folder / NORMALIZER_FILE) as temporary:
         normalizer.save(temporary)
 
