@@ -40,6 +40,7 @@ stages:
       - data/terrain
       - assets/go2.xml
       - pipeline/env/__init__.py
+      - pipeline/env/command.py
       - pipeline/env/core.py
       - pipeline/env/curriculum.py
       - pipeline/env/noise.py
@@ -104,6 +105,7 @@ stages:
       - data/terrain
       - assets/go2.xml
       - pipeline/env/__init__.py
+      - pipeline/env/command.py
       - pipeline/env/core.py
       - pipeline/env/curriculum.py
       - pipeline/env/noise.py
@@ -164,6 +166,7 @@ stages:
       - data/terrain
       - assets/go2.xml
       - pipeline/env/__init__.py
+      - pipeline/env/command.py
       - pipeline/env/core.py
       - pipeline/env/curriculum.py
       - pipeline/env/noise.py
@@ -247,6 +250,7 @@ stages:
       - data/terrain
       - assets/go2.xml
       - pipeline/env/__init__.py
+      - pipeline/env/command.py
       - pipeline/env/core.py
       - pipeline/env/curriculum.py
       - pipeline/env/noise.py
@@ -324,6 +328,7 @@ stages:
       - data/terrain
       - assets/go2.xml
       - pipeline/env/__init__.py
+      - pipeline/env/command.py
       - pipeline/env/core.py
       - pipeline/env/curriculum.py
       - pipeline/env/noise.py
@@ -398,6 +403,7 @@ stages:
       - reports/timing/ablate
       - assets/go2.xml
       - pipeline/env/__init__.py
+      - pipeline/env/command.py
       - pipeline/env/core.py
       - pipeline/env/curriculum.py
       - pipeline/env/noise.py

@@ -18,7 +18,7 @@ def rollouts(
     ),
     timing: timing_option("rollouts") = Path("reports/timing/rollouts.json"),
 ) -> None:
-    """Run the teacher on every level and store proprio, privileged, teacher action, reward, dones, level, episode."""
+    """Run the teacher on every level and store proprio, command, privileged, teacher action, reward, dones, level, episode."""
     loaded = load_params_or_exit(params)
     with reported_errors():
         manifest = stage.run(loaded, teacher, terrain, out, timing)

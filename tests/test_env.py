@@ -36,7 +36,8 @@ from pipeline.terrain.heightfield import Heightfield
 from pipeline.terrain.store import TerrainSet
 
 # Written out here, independently of the code: the sizes of every observation field.
-PROPRIO_SIZES = {"joint_pos": 12, "joint_vel": 12, "last_action": 12, "imu_gravity": 3, "imu_gyro": 3, "imu_heading": 2}
+PROPRIO_SIZES = {"joint_pos": 12, "joint_vel": 12, "last_action": 12, "imu_gravity": 3, "imu_gyro": 3}
+COMMAND_SIZES = {"yaw_rate": 1}
 PRIVILEGED_SIZES = {
     "base_lin_vel": 3,
     "base_ang_vel": 3,
@@ -72,12 +73,13 @@ def _rollout(venv: Go2VecEnv, actions: np.ndarray):
 # --- 1. observation layout -----------------------------------------------------------------------
 
 
-def test_teacher_layout_is_proprio_then_privileged_and_matches_the_space(terrains):
+def test_teacher_layout_is_proprio_command_privileged_and_matches_the_space(terrains):
     venv = Go2VecEnv(env_params(2), terrains)
     layout = venv.layout
-    assert layout.groups == ("proprio", "privileged")
-    expected = [("proprio", n, s) for n, s in PROPRIO_SIZES.items()] + [
-        ("privileged", n, s) for n, s in PRIVILEGED_SIZES.items()
+    assert layout.groups == ("proprio", "command", "privileged")
+    expected = [
+        (group, n, s) for group, sizes in (("proprio", PROPRIO_SIZES), ("command", COMMAND_SIZES),
+                                           ("privileged", PRIVILEGED_SIZES)) for n, s in sizes.items()
     ]
     assert [(f.group, f.name, f.size) for f in layout.fields] == expected
     start = 0
@@ -85,22 +87,24 @@ def test_teacher_layout_is_proprio_then_privileged_and_matches_the_space(terrain
         assert layout.slices[f"{field.group}.{field.name}"] == slice(start, start + field.size)
         assert field.unit.strip() and len(field.description) > 10
         start += field.size
-    assert start == layout.size == venv.observation_space.shape[0] == 44 + sum(PRIVILEGED_SIZES.values())
-    assert layout.group_slice("proprio") == slice(0, 44)
-    assert layout.group_slice("privileged") == slice(44, layout.size)
+    assert start == layout.size == venv.observation_space.shape[0] == 42 + 1 + sum(PRIVILEGED_SIZES.values())
+    assert layout.group_slice("proprio") == slice(0, 42)
+    assert layout.group_slice("command") == slice(42, 43)
+    assert layout.group_slice("privileged") == slice(43, layout.size)
     obs = venv.reset()
     assert obs.shape == (2, layout.size) and obs.dtype == np.float32
     assert venv.observation_space.contains(obs[0])
     # The privileged group the core computes has exactly the width the layout documents.
     width = privileged(venv.core.measurements, venv.core.physics).shape[1]
-    assert width == sum(PRIVILEGED_SIZES.values()) == layout.group_slice("privileged").stop - 44
+    assert width == sum(PRIVILEGED_SIZES.values()) == layout.group_slice("privileged").stop - 43
     assert [entry["key"] for entry in layout.as_dict()] == list(layout.slices)
 
 
 @pytest.mark.parametrize(
     ("groups", "imu", "size"),
     [
-        (("proprio",), True, 44),
+        (("proprio",), True, 42),
+        (("command", "proprio"), True, 43),
         (("proprio",), False, 36),
         (("privileged",), True, sum(PRIVILEGED_SIZES.values())),
         (("privileged", "proprio"), False, 36 + sum(PRIVILEGED_SIZES.values())),
@@ -113,7 +117,7 @@ def test_selected_groups_give_only_their_fields(terrains, groups, imu, size):
     names = [f.name for f in venv.layout.fields]
     assert ("imu_gyro" in names) == (imu and "proprio" in groups)
     assert venv.layout.group_slice(groups[0]).start == 0
-    missing = {"proprio", "privileged"} - set(groups)
+    missing = {"proprio", "command", "privileged"} - set(groups)
     for group in missing:
         with pytest.raises(KeyError, match=group):
             venv.layout.group_slice(group)

@@ -33,7 +33,7 @@ SHAPES = {  # per robot, as Measurements documents them
 }
 BOOLEAN = {"foot_contact", "body_contact"}
 NOISE = {"joint_pos": "joint_pos", "joint_vel": "joint_vel", "last_action": None, "imu_gravity": "gravity",
-         "imu_gyro": "gyro", "imu_heading": "heading"}
+         "imu_gyro": "gyro"}
 """Written out here, independently of the table: which sensor noise each proprio field carries."""
 PARAMS = [ObservationParams(), ObservationParams(imu_in_proprio=False, terrain_reach=1.5)]
 
@@ -48,7 +48,8 @@ def sources() -> Sources:
         for name, shape in SHAPES.items()
     }
     physics = PhysicalParameters(rng.random(N), rng.random(N), rng.random(N))
-    return Sources(Measurements(**values), physics=physics, last_action=rng.uniform(-1, 1, (N, 12)))
+    return Sources(Measurements(**values), physics=physics, last_action=rng.uniform(-1, 1, (N, 12)),
+                   command=rng.uniform(-1, 1, N))
 
 
 def test_table_rows_are_unique_and_grouped_in_order():
@@ -100,7 +101,7 @@ def test_noise_vector_matches_proprio_and_each_declared_noise_reaches_its_field(
             expected = 0.5 if field.noise == name else 0.0
             np.testing.assert_array_equal(scales[layout.slices[field.key]], expected, err_msg=field.key)
     assert {f.name: f.noise for f in fields} == {f.name: NOISE[f.name] for f in fields}
-    assert all(f.noise is None for f in group_fields(params, "privileged"))
+    assert all(f.noise is None for group in ("command", "privileged") for f in group_fields(params, group))
 
 
 def test_bad_group_names_are_refused_by_name():

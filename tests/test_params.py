@@ -103,6 +103,8 @@ NAN, INF = float("nan"), float("inf")
         ({"env": {"reward": {"weights": {"alive": True}}}}, r"env\.reward\.weights: expected a number, got a boolean"),
         # rules that used to fail only later, in a stage
         ({"env": {"observation": {"groups": ["privileged"]}}}, r"env\.observation\.groups .* must include 'proprio'"),
+        ({"env": {"observation": {"groups": ["proprio", "privileged"]}}},
+         r"env\.observation\.groups .* must include 'command': the student reads the yaw-rate command"),
         ({"env": {"reward": {"weights": {"forward_velocity": 0, "body_motion": 0, "joint_velocity": 0,
                                          "joint_torque": 0}}}}, r"every reward term has weight 0"),
     ],

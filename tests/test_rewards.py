@@ -47,6 +47,7 @@ def make_inputs(**overrides) -> RewardInputs:
         swing_time=np.array([[0.3, 0.0, 0.0, 0.0], [0.0, 0.2, 0.0, 0.0]]),
         air_time=np.array([[0.0, 0.7, 0.1, 0.0], [0.0, 0.0, 0.3, 0.9]]),
         heading_error=np.array([0.1, -0.4]),
+        yaw_rate_command=np.array([0.0, -0.2]),
     )
     values.update(overrides)
     return RewardInputs(**_known(values))
@@ -82,6 +83,7 @@ def random_inputs(seed: int, n: int = 64) -> RewardInputs:
         swing_time=np.where(touchdown, rng.uniform(0.02, 1.0, (n, 1)), 0.0),
         air_time=np.where(contact, 0.0, rng.uniform(0.0, 1.0, (n, 4))),
         heading_error=rng.uniform(-np.pi, np.pi, n),
+        yaw_rate_command=rng.uniform(-1.0, 1.0, n),
     )
     return RewardInputs(**_known(values))
 
@@ -297,7 +299,7 @@ def test_feet_air_time_credits_swings_up_to_the_cap_and_long_swing_penalizes_bey
 
 def test_straight_course_terms():
     s = make_inputs()
-    np.testing.assert_allclose(TERMS["yaw_rate"].function(s, RewardParams()), s.base_ang_vel[:, 2] ** 2)
+    np.testing.assert_allclose(TERMS["yaw_rate"].function(s, RewardParams()), [1.0, 1.8**2])  # w_z - command
     np.testing.assert_allclose(TERMS["lateral_velocity"].function(s, RewardParams()), s.base_lin_vel[:, 1] ** 2)
     np.testing.assert_allclose(TERMS["heading"].function(s, RewardParams()), [0.01, 0.16])
     assert TERMS["yaw_rate"].kind == TERMS["lateral_velocity"].kind == TERMS["heading"].kind == "penalty"

@@ -35,6 +35,7 @@ def _fake_rollouts(steps: int = 7, robots: int = 3, seed: int = 0) -> Rollouts:
             next_id += 1
     return Rollouts(
         proprio=rng.normal(size=(steps, robots, 5)).astype(np.float32),
+        command=rng.normal(size=(steps, robots, 1)).astype(np.float32),
         privileged=rng.normal(size=(steps, robots, 4)).astype(np.float32),
         action=rng.uniform(-1, 1, (steps, robots, 12)).astype(np.float32),
         reward=rng.normal(size=(steps, robots)).astype(np.float32),
@@ -47,15 +48,16 @@ LAYOUT = [{"key": "proprio.x", "start": 0, "size": 5, "unit": "1", "description"
 
 
 def _spec(width: int, history: int) -> StudentSpec:
-    """A student reading all of a `width`-wide observation that is one proprio field."""
-    return StudentSpec(("x",), (width,), tuple(range(width)), history, slice(0, width))
+    """A student reading all of a `width`-wide observation: one proprio field, then a one-wide command."""
+    return StudentSpec(("proprio.x", "command.yaw_rate"), (width - 1, 1), tuple(range(width)), history,
+                       (slice(0, width - 1), slice(width - 1, width)))
 
 
 def test_dataset_round_trip(tmp_path: Path):
     data = _fake_rollouts()
     manifest = save_rollouts(tmp_path, data, {"observation_layout": LAYOUT})
     loaded, read = load_rollouts(tmp_path, expected_layout=LAYOUT)
-    for name in ("proprio", "privileged", "action", "reward", "done", "terminated", "level", "episode"):
+    for name in ("proprio", "command", "privileged", "action", "reward", "done", "terminated", "level", "episode"):
         np.testing.assert_array_equal(getattr(loaded, name), getattr(data, name))
     assert read == manifest and manifest["arrays"]["proprio"]["shape"] == [7, 3, 5]
 
@@ -71,9 +73,9 @@ def test_truncated_file_is_refused(tmp_path: Path):
 def test_wrong_schema_version_is_refused(tmp_path: Path):
     save_rollouts(tmp_path, _fake_rollouts(), {"observation_layout": LAYOUT})
     manifest = json.loads((tmp_path / "manifest.json").read_text())
-    manifest["schema_version"] = 0
+    manifest["schema_version"] = 1  # the format before the command group
     (tmp_path / "manifest.json").write_text(json.dumps(manifest))
-    with pytest.raises(DatasetError, match="schema_version 0, this code reads version 1"):
+    with pytest.raises(DatasetError, match=r"manifest\.json: schema_version 1, this code reads version 2"):
         load_rollouts(tmp_path)
 
 
@@ -139,7 +141,7 @@ def tiny_run(tmp_path_factory) -> tuple[Path, object]:
 def test_tiny_rollouts_and_student_end_to_end(tiny_run):
     root, params = tiny_run
     data, manifest = load_rollouts(root / "rollouts")
-    assert data.proprio.shape == (12, 8, 44) and data.privileged.shape[-1] == 86
+    assert data.proprio.shape == (12, 8, 42) and data.command.shape == (12, 8, 1) and data.privileged.shape[-1] == 86
     assert sorted(set(data.level.tolist())) == [0, 1, 2, 3] and np.all(np.abs(data.action) <= 1)
     outputs = StudentOutputs(root / "student", root / "student.csv", root / "metrics.json", root / "finetune.csv",
                              root / "student_timing.json")

@@ -15,6 +15,7 @@ import numpy as np
 from mujoco.batch import Batch
 
 from pipeline import robot
+from pipeline.env.command import yaw_rate_command
 from pipeline.env.curriculum import Curriculum
 from pipeline.env.noise import BlockNoise, robot_generators
 from pipeline.env.observations import ObservationLayout, Sources, proprio_noise_scales
@@ -103,6 +104,8 @@ class LocomotionCore:
         self.noise_scales = proprio_noise_scales(params.observation)
         self.obs = np.zeros((n, self.layout.size), dtype=np.float32)
         self.measurements: Measurements | None = None
+        self.command = np.zeros(n)
+        """(N,) the yaw-rate command at the current state, rad/s (`pipeline.env.command`)."""
         self.step_observers: list[Callable[["LocomotionCore", StepResult], None]] = []
         """Called after every step with the core and the step's result, before any reset (evaluation traces)."""
         self.seed([seed + i for i in range(n)])
@@ -231,12 +234,15 @@ class LocomotionCore:
         return result
 
     def _measure(self, qfrc_actuator: np.ndarray | None = None) -> Measurements:
-        """Measurements of the current state; joint torques from `qfrc_actuator` (N, nv), by default the
-        actuator forces MuJoCo computed at this state (after a step: the substeps' mean, see `advance`)."""
+        """Measurements of the current state, and the yaw-rate command for it (`self.command`); joint torques
+        from `qfrc_actuator` (N, nv), by default the actuator forces MuJoCo computed at this state (after a
+        step: the substeps' mean, see `advance`)."""
         self.measurements = measure(
             self.qpos, self.qvel, self.sensordata, self.qfrc_actuator if qfrc_actuator is None else qfrc_actuator,
             self.indices, self.terrain, self.model_levels, self.body_grid,
         )
+        self.command = yaw_rate_command(self.measurements.heading, self.measurements.base_pos[:, 1],
+                                        self.params.command)
         return self.measurements
 
     def _reward_inputs(self, m: Measurements) -> RewardInputs:
@@ -256,6 +262,7 @@ class LocomotionCore:
             base_ang_vel=m.base_ang_vel,
             projected_gravity=m.projected_gravity,
             heading_error=np.arctan2(m.heading[:, 1], m.heading[:, 0]),
+            yaw_rate_command=self.command,
             base_height=m.base_height,
             joint_pos=m.joint_pos,
             joint_vel=m.joint_vel,
@@ -288,7 +295,7 @@ class LocomotionCore:
         self.stats.torque_squared += np.mean(m.joint_torque**2, axis=1)
 
     def _observe(self, m: Measurements, ids: np.ndarray) -> np.ndarray:
-        sources = Sources(m, physics=self.physics, last_action=self.action)
+        sources = Sources(m, physics=self.physics, last_action=self.action, command=self.command)
         groups = []
         for group in self.layout.groups:
             clean = self.layout.values(group, sources)[ids]

@@ -14,8 +14,10 @@ from pipeline.env.randomization import PhysicalParameters
 from pipeline.env.sensing import BODY_GRID_COLUMNS, BODY_GRID_REAR, BODY_GRID_ROWS, FOOT_RING, Measurements
 from pipeline.params.env import NoiseParams, ObservationParams
 
-GROUPS = ("proprio", "privileged")
-"""`proprio` is what a real Go2 measures; `privileged` is what only the simulator knows."""
+GROUPS = ("proprio", "command", "privileged")
+"""`proprio` is what a real Go2 measures (no absolute yaw: its IMU cannot hold that without drift); `command`
+is what its operator asks for (the yaw-rate command, from the joystick on hardware); `privileged` is what
+only the simulator knows."""
 NOISY_GROUP = "proprio"
 """The only group with sensor noise (the privileged group is always exact)."""
 
@@ -29,6 +31,8 @@ class Sources:
     """Needed by the privileged group only."""
     last_action: np.ndarray | None = None
     """(N, 12) the previous (clipped) action; needed by the proprio group only."""
+    command: np.ndarray | None = None
+    """(N,) the yaw-rate command (`pipeline.env.command`), rad/s; needed by the command group only."""
 
 
 Reader = Callable[[Sources], np.ndarray]
@@ -116,8 +120,10 @@ TABLE: tuple[Field, ...] = (
           _measured("projected_gravity"), noise="gravity", only_if=_IMU),
     Field("proprio", "imu_gyro", 3, "rad/s", "IMU angular velocity",
           _measured("gyro"), noise="gyro", only_if=_IMU),
-    Field("proprio", "imu_heading", 2, "1", "cos and sin of the IMU's yaw relative to the walking direction",
-          _measured("heading"), noise="heading", only_if=_IMU),
+    # command: what the operator asks for (exact, no noise).
+    Field("command", "yaw_rate", 1, "rad/s",
+          "yaw-rate command clip(k x wrap(target heading - yaw), +-max) (env.command; on a Go2, the joystick)",
+          lambda s: s.command[:, None]),
     # privileged: what only the simulator knows (exact, no noise).
     Field("privileged", "base_lin_vel", 3, "m/s", "true base linear velocity, body frame",
           _measured("base_lin_vel")),
@@ -143,4 +149,4 @@ TABLE: tuple[Field, ...] = (
     Field("privileged", "physics", 3, "1, kg, 1", "ground friction, added base mass, motor strength",
           lambda s: s.physics.as_array()),
 )
-"""Every field of both groups, in layout order within each group."""
+"""Every field of every group, in layout order within each group."""

@@ -1,7 +1,7 @@
 """Observation groups and their documented layout, all derived from the one table in `observation_table`.
 
-`proprio` is what a real Go2 measures; `privileged` is what only the simulator knows. The policy input is
-the concatenation of the groups named in `env.observation.groups`, each group laid out as the table says.
+`proprio` is what a real Go2 measures, `command` what its operator asks for, `privileged` what only the
+simulator knows. The policy input is the concatenation of the groups named in `env.observation.groups`, each group laid out as the table says.
 """
 
 import numpy as np
@@ -77,7 +77,7 @@ def proprio_noise_scales(params: ObservationParams) -> np.ndarray:
 
 
 def proprio(m: Measurements, last_action: np.ndarray, imu: bool) -> np.ndarray:
-    """The noise-free proprioceptive group, (N, 36 or 44) (for tools and tests; the core reads its layout)."""
+    """The noise-free proprioceptive group, (N, 42 or 36) (for tools and tests; the core reads its layout)."""
     return read(group_fields(ObservationParams(imu_in_proprio=imu), "proprio"), Sources(m, last_action=last_action))
 
 

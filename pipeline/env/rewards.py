@@ -23,6 +23,7 @@ class RewardInputs:
     base_ang_vel: np.ndarray  # (N, 3) base angular velocity, body frame (roll, pitch, yaw rates), rad/s
     projected_gravity: np.ndarray  # (N, 3) unit gravity direction in the body frame
     heading_error: np.ndarray  # (N,) yaw of the base relative to the walking direction +x, rad
+    yaw_rate_command: np.ndarray  # (N,) the yaw-rate command the policy is given, rad/s (pipeline/env/command.py)
     base_height: np.ndarray  # (N,) base height above the terrain under it, m
     joint_pos: np.ndarray  # (N, 12) joint angles minus the home pose, rad (actuator order)
     joint_vel: np.ndarray  # (N, 12) rad/s
@@ -194,8 +195,10 @@ def action_rate(s: RewardInputs, p: RewardParams) -> np.ndarray:
 
 @term("penalty")
 def yaw_rate(s: RewardInputs, p: RewardParams) -> np.ndarray:
-    """Squared yaw rate w_z^2: turning away from the walking direction (the task has no heading command)."""
-    return s.base_ang_vel[:, 2] ** 2
+    """Squared error of the yaw rate to the yaw-rate command, (w_z - w_cmd)^2, (rad/s)^2: legged_gym's
+    tracking_ang_vel as a penalty. Near the walking direction the command is about 0, so this is the plain
+    w_z^2 penalty there; away from it, it rewards turning back as commanded instead of fighting the command."""
+    return (s.base_ang_vel[:, 2] - s.yaw_rate_command) ** 2
 
 
 @term("penalty")

@@ -57,9 +57,11 @@ class Params(StrictModel):
         problem = minibatch_problem(robots, robots_key, self.teacher.ppo)
         if problem:
             raise ValueError(problem)
-        if "proprio" not in self.env.observation.groups:
-            raise ValueError(f"env.observation.groups ({list(self.env.observation.groups)}) must include 'proprio': the "
-                             "rollouts and the student read it")
+        for group, reader in (("proprio", "the rollouts and the student read it"),
+                              ("command", "the student reads the yaw-rate command it follows")):
+            if group not in self.env.observation.groups:
+                raise ValueError(f"env.observation.groups ({list(self.env.observation.groups)}) must include "
+                                 f"{group!r}: {reader}")
         history, steps = self.student.history_steps, self.rollouts.steps_per_level
         if history > steps:
             raise ValueError(f"student.history_steps ({history}) must not exceed rollouts.steps_per_level ({steps}): "

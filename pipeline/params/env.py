@@ -43,18 +43,17 @@ class NoiseParams(StrictModel):
     """IMU angular velocity noise, rad/s."""
     gravity: float = Field(0.03, ge=0.0)
     """IMU projected gravity noise, unit vector components."""
-    heading: float = Field(0.03, ge=0.0)
-    """IMU heading (cos, sin of yaw) noise, unit vector components."""
 
 
 class ObservationParams(StrictModel):
     """Which groups the policy sees and how noisy the proprioceptive sensors are."""
 
-    groups: tuple[Literal["proprio", "privileged"], ...] = ("proprio", "privileged")
-    """Observation groups concatenated into the policy input, in this order (teacher: both)."""
+    groups: tuple[Literal["proprio", "command", "privileged"], ...] = ("proprio", "command", "privileged")
+    """Observation groups concatenated into the policy input, in this order (teacher: all three; the student
+    reads `proprio` and `command`, so both must be present)."""
     imu_in_proprio: bool = True
-    """Include the IMU (projected gravity, gyro, heading) in `proprio`; False is the seed's strict
-    encoder-only setting."""
+    """Include the IMU (projected gravity and gyro; no absolute yaw, which a real IMU cannot hold without
+    drift) in `proprio`; False is the seed's strict encoder-only setting."""
     terrain_reach: float = Field(0.8, gt=-0.2, le=3.0)
     """Forward reach of the privileged terrain grid under the base (6 rows from x = -0.2 m to this, heading
     frame), m. The foot rings already see 0.1 m around each foot; a long reach lets the teacher prepare for
@@ -67,6 +66,25 @@ class ObservationParams(StrictModel):
         if not self.groups or len(set(self.groups)) != len(self.groups):
             raise ValueError(f"groups must be a non-empty list without repeats, got {list(self.groups)}")
         return self
+
+
+class CommandParams(StrictModel):
+    """The yaw-rate command that keeps the robot on course: legged_gym's heading command,
+    yaw_rate_cmd = clip(heading_gain x wrap_to_pi(target - yaw), -max_yaw_rate, max_yaw_rate), with the target
+    heading 0 (walk along +x), turned back towards the course's centre line by `course_gain` x the sideways
+    offset. The policies read it in the `command` group; on a real Go2 the operator's joystick gives it."""
+
+    heading_gain: float = Field(0.5, ge=0.0)
+    """k: yaw-rate command per heading error, (rad/s) per rad = 1/s (legged_gym: 0.5)."""
+    max_yaw_rate: float = Field(1.0, gt=0.0)
+    """Clip of the yaw-rate command, rad/s (legged_gym's ang_vel_yaw range: 1)."""
+    course_gain: float = Field(0.0, ge=0.0)
+    """Target heading per metre of sideways offset y from the centre line, rad/m: target = -clip(course_gain x
+    y, +-max_course_angle). 0 (default): the plain legged_gym heading command, target 0, so the command and the
+    `heading` reward term (which pulls the yaw to 0) agree; a small gain (e.g. 0.2) steers drifting robots
+    back to the centre line at the cost of that agreement."""
+    max_course_angle: float = Field(0.3, ge=0.0, le=1.5)
+    """Largest target heading away from +x that `course_gain` may ask for, rad."""
 
 
 REWARD_TERM_NAMES = (
@@ -239,6 +257,8 @@ class EnvParams(StrictModel):
     """Action mode and gains."""
     observation: ObservationParams = ObservationParams()
     """Observation groups and sensor noise."""
+    command: CommandParams = CommandParams()
+    """The yaw-rate (heading) command both policies follow."""
     reward: RewardParams = RewardParams()
     """Reward set, weights and targets."""
     termination: TerminationParams = TerminationParams()

@@ -14,7 +14,9 @@ from pipeline.student.dataset import Rollouts
 from pipeline.terrain.store import TerrainSet
 
 Driver = Callable[[np.ndarray, np.ndarray], np.ndarray]
-"""(proprio (N, P), done flags of the previous step (N,)) -> actions (N, 12)."""
+"""(full observations (N, D), done flags of the previous step (N,)) -> actions (N, 12)."""
+RECORDED_GROUPS = ("proprio", "command", "privileged")
+"""The observation groups stored per step, each under its own name."""
 
 
 def collect(
@@ -28,13 +30,12 @@ def collect(
     """
     env = Go2VecEnv(pinned_env_params(env_params, level, num_envs), terrains, seed=seed)
     layout = env.layout
-    proprio_slice, privileged_slice = layout.group_slice("proprio"), layout.group_slice("privileged")
+    slices = {group: layout.group_slice(group) for group in RECORDED_GROUPS}
     env.seed(seed)
     obs = env.reset()
     shape = (steps, num_envs)
     record = {
-        "proprio": np.empty(shape + (proprio_slice.stop - proprio_slice.start,), np.float32),
-        "privileged": np.empty(shape + (privileged_slice.stop - privileged_slice.start,), np.float32),
+        **{group: np.empty(shape + (part.stop - part.start,), np.float32) for group, part in slices.items()},
         "action": np.empty(shape + (12,), np.float32),
         "reward": np.empty(shape, np.float32),
         "done": np.empty(shape, bool),
@@ -46,9 +47,9 @@ def collect(
     done = np.ones(num_envs, dtype=bool)
     for t in range(steps):
         label = np.clip(teacher(obs), -1.0, 1.0)
-        proprio = obs[:, proprio_slice]
-        action = label if driver is None else driver(proprio, done)
-        record["proprio"][t], record["privileged"][t] = proprio, obs[:, privileged_slice]
+        action = label if driver is None else driver(obs, done)
+        for group, part in slices.items():
+            record[group][t] = obs[:, part]
         record["action"][t], record["episode"][t] = label, episode
         obs, reward, done, infos = env.step(action)
         record["reward"][t], record["done"][t] = reward, done

@@ -4,7 +4,8 @@ Layout of a rollouts folder:
   manifest.json     schema version, array shapes/dtypes/hashes, observation layout, params and teacher hashes
   <name>.npy        one array per field, time-major (T, R, ...): T control steps of R robot streams
 
-Fields: proprio (T, R, P) float32 as the robot's sensors give it (with noise), privileged (T, R, Q) float32,
+Fields: proprio (T, R, P) float32 as the robot's sensors give it (with noise), command (T, R, C) float32 the
+yaw-rate command the robot was given, privileged (T, R, Q) float32,
 action (T, R, 12) float32 the teacher's action (the label), reward (T, R) float32, done / terminated
 (T, R) bool (the episode ended after this step), level (R,) int8 (one level per stream), episode (T, R)
 int32 (ids unique within the dataset).
@@ -19,10 +20,12 @@ import numpy as np
 from pipeline.files import atomic_path, atomic_write_text, sha256_of
 from pipeline.errors import PipelineError
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+"""2: adds `command` (the yaw-rate command group); `proprio` holds no absolute yaw any more."""
 MANIFEST_FILE = "manifest.json"
 FIELDS = {
     "proprio": np.float32,
+    "command": np.float32,
     "privileged": np.float32,
     "action": np.float32,
     "reward": np.float32,
@@ -39,9 +42,10 @@ class DatasetError(PipelineError, ValueError):
 
 @dataclass
 class Rollouts:
-    """Robot streams of (proprio, privileged, teacher action, ...), time-major."""
+    """Robot streams of (proprio, command, privileged, teacher action, ...), time-major."""
 
     proprio: np.ndarray
+    command: np.ndarray
     privileged: np.ndarray
     action: np.ndarray
     reward: np.ndarray

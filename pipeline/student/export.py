@@ -1,12 +1,15 @@
 """The student's exported files: their names, the writer and the reader.
 
 - `student.pt`: the weights and the configuration (the validated `student` params, the indices of the
-  proprioceptive features the network reads, their count and the privileged observation's size);
+  proprio and command features the network reads, their count, the input layout and the privileged
+  observation's size);
 - `student_script.pt`: TorchScript, runnable without this package: raw history (B, H, P) -> actions (B, 12);
-- `normalization.json`: the input normalization and the history length.
+- `normalization.json`: the input normalization, the history length and the input layout.
 
-The network's `StudentSpec` gives what the files say about the input (`features`, `input_dim`,
-`history_steps`); the reader rebuilds the spec from them and refuses files that disagree.
+The input layout (`StudentSpec.input_layout`) tells a user of the TorchScript file what to feed it: the
+fields of one step's P inputs (names such as `proprio.joint_pos` or `command.yaw_rate`, sizes, in order) and
+the history length H. The network's `StudentSpec` gives what the files say about the input (`features`,
+`input_dim`, `history_steps`); the reader rebuilds the spec from them and refuses files that disagree.
 """
 
 import json
@@ -37,7 +40,8 @@ def export_student(network: StudentNetwork, folder: Path, settings: dict) -> Non
         raise ValueError(f"the settings' history_steps {settings['history_steps']} are not the network's "
                          f"{spec.history_steps}")
     config = {**settings, "history_steps": spec.history_steps, "features": list(spec.indices),
-              "input_dim": spec.input_dim, "privileged_dim": network.aux_head.out_features}
+              "input_dim": spec.input_dim, "input_layout": spec.input_layout(),
+              "privileged_dim": network.aux_head.out_features}
     folder.mkdir(parents=True, exist_ok=True)
     with atomic_path(folder / WEIGHTS_FILE) as temporary:
         torch.save({"state_dict": network.state_dict(), "config": config}, temporary)
@@ -46,7 +50,8 @@ def export_student(network: StudentNetwork, folder: Path, settings: dict) -> Non
         scripted = torch.jit.trace(network.eval(), torch.zeros(2, spec.history_steps, spec.input_dim))
     with atomic_path(folder / SCRIPT_FILE) as temporary:
         scripted.save(str(temporary))
-    stats = {"mean": network.mean.tolist(), "std": network.std.tolist(), "history_steps": spec.history_steps}
+    stats = {"mean": network.mean.tolist(), "std": network.std.tolist(), "history_steps": spec.history_steps,
+             "input_layout": spec.input_layout()}
     atomic_write_text(folder / NORMALIZATION_FILE, json.dumps(stats) + "\n")
 
 

@@ -27,7 +27,7 @@ from pipeline.student.network import StudentNetwork
 
 
 class StudentViewEnv(VecEnvWrapper):
-    """Observations [student latent, normalized current proprio | teacher-normalized full observation].
+    """Observations [student latent | teacher-normalized full observation].
 
     The first `actor_dim` columns are what the student's head reads; the rest is what the teacher's critic
     reads. The student's input is what `network.spec` says; each robot's history restarts with its episode, as
@@ -48,24 +48,24 @@ class StudentViewEnv(VecEnvWrapper):
         critic = self.teacher.normalize(np.asarray(obs, np.float32))
         return np.concatenate([actor, critic], axis=1).astype(np.float32)
 
-    def _student_proprio(self, obs: np.ndarray) -> np.ndarray:
+    def _student_input(self, obs: np.ndarray) -> np.ndarray:
         return self.spec.select_observation(obs)
 
     def reset(self) -> np.ndarray:
         obs = self.venv.reset()
         self.buffer.reset(np.arange(self.num_envs))
-        return self._view(self.buffer.push(self._student_proprio(obs)), obs)
+        return self._view(self.buffer.push(self._student_input(obs)), obs)
 
     def step_wait(self):
         obs, reward, done, infos = self.venv.step_wait()
         ended = np.flatnonzero(done)
         if ended.size:  # the critic bootstraps truncated episodes from their last observation, in this view
             terminal = np.stack([infos[i]["terminal_observation"] for i in ended])
-            windows = np.concatenate([self.buffer.buffer[ended, 1:], self._student_proprio(terminal)[:, None]], axis=1)
+            windows = np.concatenate([self.buffer.buffer[ended, 1:], self._student_input(terminal)[:, None]], axis=1)
             for k, view in enumerate(self._view(windows, terminal)):
                 infos[ended[k]]["terminal_observation"] = view
         self.buffer.reset(ended)
-        view = self._view(self.buffer.push(self._student_proprio(obs)), obs)
+        view = self._view(self.buffer.push(self._student_input(obs)), obs)
         return view, self.teacher.scale_reward(reward).astype(np.float32), done, infos
 
 

@@ -42,12 +42,13 @@ class StudentDriver:
         self.network, self.spec = network.eval(), network.spec
         self.buffer: HistoryBuffer | None = None
 
-    def act(self, proprio: np.ndarray, done: np.ndarray) -> np.ndarray:
-        """Actions (N, 12) from this step's `proprio` group (N, group width) and the previous step's done flags."""
+    def act(self, obs: np.ndarray, done: np.ndarray) -> np.ndarray:
+        """Actions (N, 12) from this step's full observations (N, observation size; the student reads what its
+        spec selects) and the previous step's done flags."""
         if self.buffer is None:
-            self.buffer = HistoryBuffer(len(proprio), self.spec.history_steps, self.spec.input_dim)
+            self.buffer = HistoryBuffer(len(obs), self.spec.history_steps, self.spec.input_dim)
         self.buffer.reset(np.flatnonzero(done))
-        windows = self.buffer.push(self.spec.select(proprio))
+        windows = self.buffer.push(self.spec.select_observation(obs))
         with torch.no_grad():
             return self.network(torch.as_tensor(windows)).numpy()
 
@@ -68,7 +69,7 @@ class StudentEnvPolicy:
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         done = np.ones(len(obs), bool) if self._done is None else self._done
         self._done = np.zeros(len(obs), bool)
-        return self.driver.act(obs[:, self.driver.spec.proprio], done)
+        return self.driver.act(obs, done)
 
     def reset(self, ids: np.ndarray) -> None:
         """Robots `ids` start new episodes at the next call (before any call, every robot does)."""
@@ -81,13 +82,13 @@ class Dataset:
     """Aggregated segments of rollouts and the index of every (segment, step, robot) sample."""
 
     spec: StudentSpec
-    """What the student sees; each segment keeps only those proprio elements, once."""
+    """What the student sees; each segment keeps only those proprio and command elements, once."""
     segments: list[Rollouts] = field(default_factory=list)
-    student_proprio: list[np.ndarray] = field(default_factory=list)
+    student_inputs: list[np.ndarray] = field(default_factory=list)
 
     def add(self, segment: Rollouts) -> None:
         self.segments.append(segment)
-        self.student_proprio.append(np.ascontiguousarray(self.spec.select(segment.proprio)))
+        self.student_inputs.append(np.ascontiguousarray(self.spec.select(segment.proprio, segment.command)))
 
     def samples(self, validation: bool) -> np.ndarray:
         """(S, 3) rows (segment, step, robot) of the training or the held-out streams."""
@@ -106,7 +107,7 @@ class Dataset:
         for k in np.unique(rows[:, 0]):
             part = rows[rows[:, 0] == k]
             segment = self.segments[k]
-            windows.append(history_windows(self.student_proprio[k], segment.episode, part[:, 1], part[:, 2], history))
+            windows.append(history_windows(self.student_inputs[k], segment.episode, part[:, 1], part[:, 2], history))
             actions.append(segment.action[part[:, 1], part[:, 2]])
             privileged.append(segment.privileged[part[:, 1], part[:, 2]])
         return (torch.as_tensor(np.concatenate(windows)), torch.as_tensor(np.concatenate(actions)),
@@ -116,8 +117,8 @@ class Dataset:
 def build_network(spec: StudentSpec, params: StudentParams, bc_data: Rollouts, seed: int) -> StudentNetwork:
     """A fresh student reading `spec` (initial weights from `seed`) whose input normalization comes from the
     behaviour-cloning data."""
-    proprio = spec.select(bc_data.proprio).reshape(-1, spec.input_dim)
-    mean, std = proprio.mean(0), proprio.std(0) + 1e-3
+    inputs = spec.select(bc_data.proprio, bc_data.command).reshape(-1, spec.input_dim)
+    mean, std = inputs.mean(0), inputs.std(0) + 1e-3
     torch.manual_seed(seed)
     return StudentNetwork(
         spec, params.encoder, params.encoder_channels, params.head_hidden, bc_data.privileged.shape[-1],
