@@ -41,6 +41,7 @@ stages:
       - data/terrain
       - assets/go2.xml
       - pipeline/env/__init__.py
+      - pipeline/env/command.py
       - pipeline/env/core.py
       - pipeline/env/curriculum.py
       - pipeline/env/noise.py
@@ -107,6 +108,7 @@ stages:
       - data/terrain
       - assets/go2.xml
       - pipeline/env/__init__.py
+      - pipeline/env/command.py
       - pipeline/env/core.py
       - pipeline/env/curriculum.py
       - pipeline/env/noise.py
@@ -168,6 +170,7 @@ stages:
       - data/terrain
       - assets/go2.xml
       - pipeline/env/__init__.py
+      - pipeline/env/command.py
       - pipeline/env/core.py
       - pipeline/env/curriculum.py
       - pipeline/env/noise.py
@@ -253,6 +256,7 @@ stages:
       - data/terrain
       - assets/go2.xml
       - pipeline/env/__init__.py
+      - pipeline/env/command.py
       - pipeline/env/core.py
       - pipeline/env/curriculum.py
       - pipeline/env/noise.py
@@ -331,6 +335,7 @@ stages:
       - data/terrain
       - assets/go2.xml
       - pipeline/env/__init__.py
+      - pipeline/env/command.py
       - pipeline/env/core.py
       - pipeline/env/curriculum.py
       - pipeline/env/noise.py
@@ -407,6 +412,7 @@ stages:
       - reports/timing/ablate
       - assets/go2.xml
       - pipeline/env/__init__.py
+      - pipeline/env/command.py
       - pipeline/env/core.py
       - pipeline/env/curriculum.py
       - pipeline/env/noise.py

@@ -4,7 +4,8 @@ Layout of a rollouts folder:
   manifest.json     schema version, array shapes/dtypes/hashes, observation layout, params and teacher hashes
   <name>.npy        one array per field, time-major (T, R, ...): T control steps of R robot streams
 
-Fields: proprio (T, R, P) float32 as the robot's sensors give it (with noise), privileged (T, R, Q) float32,
+Fields: proprio (T, R, P) float32 as the robot's sensors give it (with noise), command (T, R, C) float32 the
+yaw-rate command the robot was given, privileged (T, R, Q) float32,
 action (T, R, 12) float32 the teacher's action (the label), reward (T, R) float32, done / terminated
 (T, R) bool (the episode ended after this step), level (R,) int8 (one level per stream), episode (T, R)
 int32 (ids unique within the dataset).
@@ -20,13 +21,15 @@ from pipeline.files import atomic_path, atomic_write_text, sha256_of
 from pipeline.errors import PipelineError
 from pipeline.loading import load_or_name, read_json_object, require_keys
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+"""2: adds `command` (the yaw-rate command group); `proprio` holds no absolute yaw any more."""
 MANIFEST_FILE = "manifest.json"
 REQUIRED_KEYS = ("arrays", "teacher_model_hash")
 """What every manifest holds beside its schema version (the student checks the teacher hash)."""
 ADVICE = "rerun `quadrl rollouts` (the stage that writes it)"
 FIELDS = {
     "proprio": np.float32,
+    "command": np.float32,
     "privileged": np.float32,
     "action": np.float32,
     "reward": np.float32,
@@ -43,9 +46,10 @@ class DatasetError(PipelineError, ValueError):
 
 @dataclass
 class Rollouts:
-    """Robot streams of (proprio, privileged, teacher action, ...), time-major."""
+    """Robot streams of (proprio, command, privileged, teacher action, ...), time-major."""
 
     proprio: np.ndarray
+    command: np.ndarray
     privileged: np.ndarray
     action: np.ndarray
     reward: np.ndarray
