@@ -85,7 +85,7 @@ def run(params: Params, teacher_dir: Path, student_dir: Path, terrain_dir: Path,
     clock = StageClock()
     settings = params.evaluate
     terrains = load_terrains(terrain_dir, "eval")
-    teacher = TeacherPolicy(teacher_dir, deterministic=True)
+    teacher = TeacherPolicy(teacher_dir, deterministic=True, layout=ObservationLayout(params.env.observation))
     ensure_writable(files=(outputs.metrics_json, outputs.table_csv, outputs.table_markdown, outputs.run_json,
                            outputs.timing),
                     folders=(outputs.recordings,) if outputs.recordings is not None else ())

@@ -5,6 +5,7 @@ from pathlib import Path
 
 import torch
 
+from pipeline.env.observations import ObservationLayout
 from pipeline.evaluation.trace import EpisodeTrace
 from pipeline.files import ensure_writable
 from pipeline.params import Params
@@ -21,7 +22,8 @@ def run(params: Params, policy: str, level: str, teacher_dir: Path, student_dir:
     `out` and return its trace."""
     terrains = load_terrains(terrain_dir, "eval")
     torch.set_num_threads(1)
-    teacher = TeacherPolicy(teacher_dir) if policy == "teacher" else None
+    teacher = (TeacherPolicy(teacher_dir, layout=ObservationLayout(params.env.observation)) if policy == "teacher"
+               else None)
     ensure_writable(files=(out,))
     _, traces = evaluate_policy_on_level(policy, teacher, student_dir, params, terrains, level, episodes=1)
     record_episode(out, traces[0], terrains.levels[level], build_scene(terrains.levels[level]),

@@ -23,7 +23,8 @@ def run(params: Params, teacher_dir: Path, terrain_dir: Path, out: Path, timing:
     settings = params.rollouts
     clock = StageClock()
     env_params = params.env
-    teacher = TeacherPolicy(teacher_dir, deterministic=settings.deterministic)
+    teacher = TeacherPolicy(teacher_dir, deterministic=settings.deterministic,
+                            layout=ObservationLayout(env_params.observation))
     terrains = load_terrains(terrain_dir, "train")
     ensure_writable(files=(timing,), folders=(out,))
     rollouts = collect_all_levels(

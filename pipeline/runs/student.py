@@ -119,7 +119,7 @@ def load_inputs(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_d
             f"{rollouts_dir}: recorded with another teacher (model hash {manifest['teacher_model_hash']}, "
             f"current {teacher_model_hash(teacher_dir)}); rerun `quadrl rollouts`"
         )
-    inputs = StudentInputs(rollouts, TeacherPolicy(teacher_dir, deterministic=True),
+    inputs = StudentInputs(rollouts, TeacherPolicy(teacher_dir, deterministic=True, layout=layout),
                            load_terrains(terrain_dir, "train"), load_terrains(terrain_dir, "eval"))
     ensure_writable(files=(outputs.log_csv, outputs.metrics, outputs.finetune_csv, outputs.timing),
                     folders=(outputs.model_dir,))
