@@ -15,7 +15,7 @@ def record(
     policy: Annotated[str, typer.Option(help=f"Which policy: {' or '.join(POLICIES)}.")],
     level: Annotated[str, typer.Option(help=f"Terrain level: {', '.join(LEVEL_NAMES)}.")],
     params: ParamsOption = Path("params.yaml"),
-    out: Annotated[Path | None, typer.Option(help="Rerun file to write (default: recordings/<policy>_<level>.rrd).")] = None,
+    out: Annotated[Path | None, typer.Option(help="Rerun file to write (default: data/recordings/<policy>_<level>.rrd).")] = None,
     teacher: TeacherFolder = Path("data/teacher"),
     student: StudentFolder = Path("data/student"),
     terrain: TerrainFolder = Path("data/terrain"),
@@ -28,7 +28,7 @@ def record(
         typer.echo(f"error: --level must be one of {list(LEVEL_NAMES)}, got {level!r}", err=True)
         raise typer.Exit(code=2)
     loaded = load_params_or_exit(params)
-    out = out or Path("recordings") / f"{policy}_{level}.rrd"
+    out = out or Path("data/recordings") / f"{policy}_{level}.rrd"
     with reported_errors():
         trace = tool.run(loaded, policy, level, teacher, student, terrain, out)
     typer.echo(

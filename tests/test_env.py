@@ -666,16 +666,22 @@ def test_pd_mode_ctrl_is_home_plus_scaled_clipped_action(terrains):
     np.testing.assert_allclose(obs[:, venv.layout.slices["proprio.last_action"]], clipped, atol=1e-7)
 
 
-def test_zero_action_stance_of_the_default_gains_is_near_home(terrains):
-    """Action 0 means "hold the home pose": the default PD gains must roughly hold it on flat ground
-    (at kp 30 the base sank to 0.22 m, pitched 8 deg nose-up, rear knees 20 deg below home)."""
-    stance = zero_action_stance(EnvParams(), terrains)
+def test_zero_action_stance_of_the_stand_gains_is_near_home(terrains):
+    """Action 0 means "hold the home pose": Unitree's stand gains (kp 50, kd 1) hold it on flat ground
+    (at kp 30 the base sinks to 0.22 m, pitched 8 deg nose-up, rear knees 20 deg below home)."""
+    stance = zero_action_stance(EnvParams(action=ActionParams(kp=50.0, kd=1.0)), terrains)
     assert stance.base_height > TerminationParams().min_base_height + 0.08  # far from the fall threshold
     assert stance.base_height == pytest.approx(robot.HOME_BASE_HEIGHT, abs=0.02)
     assert abs(stance.pitch_deg) < 3.0 and abs(stance.roll_deg) < 1.0
     name, offset = stance.largest_joint_offset()
     assert abs(np.degrees(offset)) < 10.0, f"{name} settles {np.degrees(offset):+.1f} deg from home"
     assert set(stance.joint_offset) == set(robot.ACTUATOR_NAMES)
+
+
+def test_the_default_gains_stand_clear_of_the_fall_threshold(terrains):
+    stance = zero_action_stance(EnvParams(), terrains)
+    assert TerminationParams().min_base_height + 0.05 < stance.base_height < robot.HOME_BASE_HEIGHT
+    assert 0.0 < stance.pitch_deg < 12.0
 
 
 def test_stance_reports_the_settled_pose_nose_up_positive(terrains):

@@ -102,6 +102,17 @@ def test_dvc_exp_run_temp_with_a_set_param(repo_copy: Path):
     assert (repo_copy / "params.yaml").read_text() == before  # --temp leaves the workspace alone
 
 
+def test_an_evaluate_only_experiment_reruns_only_evaluate_and_report(repo_copy: Path):
+    """Checkpoints are scratch, not outputs: a temporary workspace restores every declared output from the
+    cache, so only the stages whose params changed run."""
+    _run(["dvc", "repro"], repo_copy)
+    _run(["git", "-c", "user.email=t@t", "-c", "user.name=t", "add", "-A"], repo_copy)
+    _run(["git", "-c", "user.email=t@t", "-c", "user.name=t", "commit", "-qm", "results", "--allow-empty"], repo_copy)
+    output = _run(["dvc", "exp", "run", "--temp", "-n", "eval-seed", "-S", "evaluate.seed=5"], repo_copy)
+    ran = sorted({line.split("'")[1] for line in output.splitlines() if line.startswith("Running stage")})
+    assert ran == ["evaluate", "report"], output
+
+
 def _lock_outputs(repo: Path) -> dict[str, str]:
     """Every output's hash in `dvc.lock`, by path."""
     lock = yaml.safe_load((repo / "dvc.lock").read_text())["stages"]

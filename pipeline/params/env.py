@@ -20,16 +20,18 @@ class ActionParams(StrictModel):
     scale: float = Field(0.5, gt=0.0, le=2.0)
     """PD mode: joint target offset per unit action, rad. Actions are clipped to [-1, 1], so this is the
     largest offset from the home pose (0.25 rad was measured too small to lift the feet for stepping)."""
-    kp: float = Field(50.0, gt=0.0)
-    """PD mode: proportional gain, N*m/rad. 50 is the gain Unitree's own Go2 stand controller holds this pose
-    with (unitree_mujoco `stand_go2.py`), and kp x `scale` (25 N*m) spans about the hip/thigh torque limit
-    (23.7 N*m), so the action range maps onto the motors' range. Under action 0 the robot then stands at
-    0.258 m, pitched 1.7 deg nose-up, every joint within 9 deg of home (the rear knees sag most); kp 30 gave
-    0.219 m, 8.1 deg and rear knees 20 deg below home (`python -m pipeline.env.stance`)."""
-    kd: float = Field(1.0, gt=0.0)
-    """PD mode: derivative gain, N*m*s/rad. kd / kp = 0.02 s, one control period, as in the walking-policy
-    gains of legged_gym / unitree_rl_gym (0.5 / 20) and MuJoCo Playground's Go1 (0.5 / 35); the joints'
-    own damping (2 N*m*s/rad, assets/go2.xml) adds to it."""
+    kp: float = Field(30.0, gt=0.0)
+    """PD mode: proportional gain, N*m/rad, within the field's walking gains for this robot class
+    (unitree_rl_gym / legged_gym Go2: 20, MuJoCo Playground Go1: 35). Under action 0 the robot stands at
+    0.219 m (0.069 m above the fall threshold), pitched 8.1 deg nose-up, rear knees 20 deg below home
+    (`python -m pipeline.env.stance`). kp 50 (Unitree's stand controller, unitree_mujoco `stand_go2.py`)
+    holds the pose far better (0.258 m, 1.7 deg, every joint within 9 deg of home), but with the seed's
+    reward, whose torque penalty grows with kp^2, a teacher trained at kp 50 / kd 1.0 learned to fall: after
+    1.5 M steps every episode still ended in a fall, 6.9 control steps in (the standing torque cost more per
+    step than the alive bonus paid)."""
+    kd: float = Field(0.8, gt=0.0)
+    """PD mode: derivative gain, N*m*s/rad (kd / kp about 0.027 s; the field's walking gains use 0.5 at kp
+    20-35); the joints' own damping (2 N*m*s/rad, assets/go2.xml) adds to it."""
 
 
 class NoiseParams(StrictModel):

@@ -17,6 +17,7 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 from torch import nn
 
+from pipeline.teacher.guard import attach_update_guard
 from pipeline.teacher.policy import TeacherPolicy
 from pipeline.params import LEVEL_NAMES
 from pipeline.params.env import EnvParams
@@ -162,6 +163,7 @@ def make_finetune_ppo(env: StudentViewEnv, network: StudentNetwork, teacher: Tea
         seed=seed, device="cpu",
     )
     copy_head_into_policy(network, teacher, model.policy)
+    attach_update_guard(model.policy, model.policy.optimizer, "the student's PPO fine-tuning")
     return model
 
 
