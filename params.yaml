@@ -28,6 +28,11 @@ teacher:
     # `adaptive` (the seed's rule) drove the rate to its 1e-5 floor within minutes here; see reports.
     schedule: fixed
     ent_coef: 0.01
+    # Exploration noise std 0.37 (0.18 rad of joint target) instead of the default 0.61. With the corrected
+    # inertia the default's random actions cost more per step than the alive bonus pays, and the teacher
+    # learned to fall within 7 control steps (0.76 M steps, every episode a fall); at -1.0 it walked at
+    # 0.48 m/s by 0.5 M steps (1.2 M-step probes, one seed each).
+    initial_log_std: -1.0
 rollouts:
   seed: 0
   deterministic: true
