@@ -25,7 +25,7 @@ TINY_PARAMS = {
         "dagger_level_weights": {"hills_rough": 2.0}, "train_threads": 2,
         "finetune": {"timesteps": 128, "critic_warmup_timesteps": 64, "select_every": 64, "select_episodes": 1},
     },
-    "evaluate": {"episodes": 2, "recording_mesh_vertices": 400},
+    "evaluate": {"seed": 30000, "episodes": 2, "recording_mesh_vertices": 400},
     "ablate": {
         "schedules": ["fixed", "adaptive"], "ent_coefs": [0.0, 0.01], "seeds": [0], "total_timesteps": 64,
         "eval_episodes": 1, "eval_seed": 40_000,
