@@ -211,6 +211,15 @@ def test_smoothed_is_a_trailing_mean():
     np.testing.assert_allclose(smoothed(np.array([1.0, 3.0, 5.0, 7.0]), window=2), [1.0, 2.0, 4.0, 6.0])
 
 
+def test_smoothed_skips_iterations_without_finished_episodes():
+    """Early iterations log NaN (no episode ended yet): they must not make every later mean NaN."""
+    values = np.array([np.nan, np.nan, 2.0, 4.0, np.nan, 8.0])
+    np.testing.assert_allclose(smoothed(values, window=2), [np.nan, np.nan, 2.0, 3.0, 4.0, 8.0])
+    rows = [{"mean_return": r, "value_loss": 1.0, "learning_rate": 1e-3, "fall_rate": 0.0} for r in values]
+    summary = summarize_training(rows)
+    assert summary["peak_return"] == pytest.approx(14 / 3) and summary["final_return"] == pytest.approx(14 / 3)
+
+
 def test_ablate_params_reject_duplicates_and_empty_lists():
     with pytest.raises(ValueError, match="seeds lists a value twice"):
         validate_params({"ablate": {"seeds": [0, 0]}})

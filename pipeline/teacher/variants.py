@@ -34,11 +34,18 @@ def variant_params(params: Params, schedule: str, ent_coef: float, seed: int) ->
 
 
 def smoothed(values: np.ndarray, window: int = SMOOTHING) -> np.ndarray:
-    """Trailing moving average (shorter at the start)."""
-    cumulative = np.cumsum(np.insert(np.asarray(values, float), 0, 0.0))
+    """Trailing moving average (shorter at the start) over the finite values only: iterations in which no
+    episode finished log NaN, and they neither count nor poison later windows (NaN where a whole window is
+    NaN)."""
+    values = np.asarray(values, float)
+    finite = np.isfinite(values)
+    sums = np.cumsum(np.insert(np.where(finite, values, 0.0), 0, 0.0))
+    counts = np.cumsum(np.insert(finite.astype(float), 0, 0.0))
     index = np.arange(1, len(values) + 1)
     start = np.maximum(index - window, 0)
-    return (cumulative[index] - cumulative[start]) / (index - start)
+    count = counts[index] - counts[start]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(count > 0, (sums[index] - sums[start]) / np.maximum(count, 1), np.nan)
 
 
 def summarize_training(rows: list[dict]) -> dict[str, float]:
