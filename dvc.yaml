@@ -1,7 +1,8 @@
 # The pipeline. Each stage is one `quadrl` command; deps list the data it reads and every repository file its
 # code imports (tests/test_architecture.py checks them against the imports; `python -m tests.import_graph
 # --write` regenerates them), params the params.yaml sections it reads. Reports (text and images) are committed to git
-# (cache: false); data, models and Rerun recordings live in the DVC cache.
+# (cache: false), and so are the small final models (data/teacher, data/student, data/ablate), so that a fresh
+# clone has every result; terrains, rollouts and Rerun recordings live in the DVC cache and regenerate.
 stages:
   terrain:
     cmd: quadrl terrain --params params.yaml --out data/terrain --previews reports/terrain --recording data/recordings/terrain.rrd
@@ -91,7 +92,8 @@ stages:
       - env
       - teacher
     outs:
-      - data/teacher
+      - data/teacher:
+          cache: false
       - reports/timing/teacher.json:
           cache: false
     metrics:
@@ -234,7 +236,8 @@ stages:
       - teacher.eval_episodes
       - teacher.ppo
     outs:
-      - data/student
+      - data/student:
+          cache: false
       - reports/timing/student.json:
           cache: false
     metrics:
@@ -389,7 +392,8 @@ stages:
       - ablate.eval_episodes
       - ablate.eval_seed
     outs:
-      - data/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed}
+      - data/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed}:
+          cache: false
       - reports/timing/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed}.json:
           cache: false
   report:

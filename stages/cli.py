@@ -12,6 +12,7 @@ from stages.rollouts import rollouts
 from stages.student import student
 from stages.teacher import teacher
 from stages.terrain import terrain
+from stages.verify import verify
 
 app = typer.Typer(
     name="quadrl",
@@ -30,6 +31,7 @@ app.command(help="Write reports/README.md from the stage outputs (stage `report`
 app.command(help="Record one policy on one level as a Rerun file (a tool, not a stage).")(record)
 app.command(help="Print the validated, fully defaulted parameters.")(params)
 app.command(help="Benchmark simulation and PPO throughput (a tool, not a stage).")(bench)
+app.command(help="Check the outputs against a reference dvc.lock, timing files aside (a tool, not a stage).")(verify)
 
 if __name__ == "__main__":
     app()

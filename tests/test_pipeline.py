@@ -134,3 +134,21 @@ def test_two_fresh_rebuilds_give_the_same_bytes(repo_copy: Path, tmp_path: Path)
     for recording in sorted((repo_copy / "data" / "recordings").rglob("*.rrd")):
         twin = other / recording.relative_to(repo_copy)
         _run([str(BIN / "rerun"), "rrd", "compare", "--unordered", str(recording), str(twin)], repo_copy)
+
+
+def test_a_fresh_clone_regenerates_only_what_git_lacks_and_verifies_against_the_lock(repo_copy: Path, tmp_path: Path):
+    """The small final models and the reports are committed: a clone without a DVC cache reruns only the cheap
+    stages (terrains, rollouts, recordings) and `quadrl verify` finds every output equal to the committed lock."""
+    _run(["dvc", "repro"], repo_copy)
+    _run(["git", "-c", "user.email=t@t", "-c", "user.name=t", "add", "-A"], repo_copy)
+    _run(["git", "-c", "user.email=t@t", "-c", "user.name=t", "commit", "-qm", "results", "--allow-empty"], repo_copy)
+    clone = tmp_path / "clone"
+    _run(["git", "clone", "-q", str(repo_copy), str(clone)], tmp_path)
+    assert (clone / "data" / "teacher" / "model.zip").is_file() and (clone / "data" / "student" / "student.pt").is_file()
+    assert not (clone / "data" / "rollouts").exists() and not (clone / ".dvc" / "cache").exists()
+    committed = tmp_path / "dvc.lock.committed"
+    shutil.copy(clone / "dvc.lock", committed)
+    output = _run(["dvc", "repro"], clone)
+    ran = {line.split("'")[1].split("@")[0] for line in output.splitlines() if line.startswith("Running stage")}
+    assert ran <= {"terrain", "rollouts", "evaluate", "report"}, output
+    _run([str(BIN / "quadrl"), "verify", "--reference", str(committed), "--current", "dvc.lock"], clone)

@@ -85,11 +85,12 @@ class StudentParams(StrictModel):
     Larger factors spend the rounds where the student falls most."""
     dagger_epochs: int = Field(8, ge=1)
     """Epochs on the aggregated data after each DAgger round."""
-    train_threads: int = Field(2, ge=1, le=64)
-    """Torch threads for the gradient steps (the simulation is idle then; 2 made the stage 1.4x faster on
-    2 cores). With more than one thread, reruns agree only to about 8 digits (summation order varies
-    between processes: the first behaviour-cloning loss was seen to differ in the 9th digit), and DAgger
-    and fine-tuning carry that difference on; set 1 for bit-identical reruns."""
+    train_threads: int = Field(1, ge=1, le=64)
+    """Torch threads for the gradient steps (the simulation is idle then). 1 is the bit-identical setting: with
+    2, oneDNN's convolution kernels sum in an order that varies between processes (measured on the default
+    rollouts: two runs of 2 behaviour-cloning epochs gave different weights; with oneDNN off they agreed but
+    ran 5x slower), and DAgger and fine-tuning carry the difference on. 2 threads ran those epochs 1.8x faster
+    on 2 cores (about 4 more minutes of the student stage at 1)."""
     aux_weight: float = Field(0.0, ge=0.0)
     """Weight of the auxiliary loss regressing the privileged observation from the history (0 = off)."""
     finetune: FinetuneParams = FinetuneParams()
