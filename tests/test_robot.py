@@ -372,3 +372,38 @@ def test_missing_asset_file(monkeypatch, tmp_path):
     monkeypatch.setattr(robot, "ASSET_PATH", missing)
     with pytest.raises(FileNotFoundError, match="nope.xml"):
         robot.load_robot_spec()
+
+
+def _inertia_tensor(model, body: int) -> np.ndarray:
+    rotation = np.zeros(9)
+    mujoco.mju_quat2Mat(rotation, model.body_iquat[body])
+    rotation = rotation.reshape(3, 3)
+    return rotation @ np.diag(model.body_inertia[body]) @ rotation.T
+
+
+@pytest.mark.parametrize("left, right", [("FL", "FR"), ("RL", "RR")])
+def test_left_and_right_legs_mirror_each_other(model, left, right):
+    """No asymmetry in the model can explain a lopsided gait: each right-leg body, joint and geom is its left
+    twin mirrored in the sagittal plane (y -> -y; the inertia tensor's xy and yz products flip sign)."""
+    mirror = np.diag([1.0, -1.0, 1.0])
+    for part in ("hip", "thigh", "calf"):
+        a, b = (mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"{leg}_{part}") for leg in (left, right))
+        np.testing.assert_allclose(model.body_pos[b], mirror @ model.body_pos[a], atol=1e-9, err_msg=part)
+        np.testing.assert_allclose(model.body_ipos[b], mirror @ model.body_ipos[a], atol=1e-9, err_msg=part)
+        np.testing.assert_allclose(_inertia_tensor(model, b), mirror @ _inertia_tensor(model, a) @ mirror,
+                                   atol=1e-9, err_msg=part)
+        assert model.body_mass[a] == model.body_mass[b]
+        ja, jb = (mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"{leg}_{part}_joint") for leg in (left, right))
+        np.testing.assert_array_equal(model.jnt_range[ja], model.jnt_range[jb])
+        geoms_a = np.flatnonzero(model.geom_bodyid == a)
+        geoms_b = np.flatnonzero(model.geom_bodyid == b)
+        assert len(geoms_a) == len(geoms_b)
+        for ga, gb in zip(geoms_a, geoms_b, strict=True):
+            np.testing.assert_allclose(model.geom_pos[gb], mirror @ model.geom_pos[ga], atol=1e-9)
+            np.testing.assert_array_equal(model.geom_size[ga], model.geom_size[gb])
+            np.testing.assert_array_equal(model.geom_friction[ga], model.geom_friction[gb])
+    for index in range(model.nu):  # actuators: same limits on both sides
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, index)
+        if name.startswith(left):
+            twin = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, right + name[len(left):])
+            np.testing.assert_array_equal(model.actuator_forcerange[index], model.actuator_forcerange[twin])
