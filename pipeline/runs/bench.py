@@ -36,6 +36,7 @@ RATIOS = {
     "batched/subproc": ("batched", "subproc", 3.0),
     "batched/ceiling": ("batched", "ceiling", 0.6),
     "ppo_batched/ppo_subproc": ("ppo_batched", "ppo_subproc", 2.0),
+    "ppo_batched/ceiling": ("ppo_batched", "ceiling", 0.8),
 }
 """name: (numerator, denominator, bar the ratio should reach)."""
 
@@ -172,6 +173,7 @@ def run(params: Params, settings: BenchSettings, json_path: Path | None = None, 
     ratios and settings to `json_path` (if given) and return the table."""
     results = measure(params, generate_terrain_set(params.terrain, "train"), settings, log=log)
     if json_path is not None:
-        payload = {**results, "ratios": ratios(results), "settings": settings.__dict__}
+        payload = {**results, "ppo_batched_vs_ceiling": results["ppo_batched"] / results["ceiling"],
+                   "ratios": ratios(results), "settings": settings.__dict__}
         atomic_write_text(json_path, json.dumps(payload, indent=2) + "\n")
     return format_table(results, settings)
