@@ -6,6 +6,7 @@ are meaningful on a noisy machine; absolute numbers are not comparable across ma
 
 import json
 import time
+from collections import defaultdict
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -112,6 +113,55 @@ def ppo_rate(env: VecEnv, params: Params, seconds: float) -> float:
     return (n1 - n0) / (t1 - t0)
 
 
+PHASES = {
+    "simulation": "env.step: physics substeps, observations, rewards, resets",
+    "policy_and_buffer": "policy forward pass, sampling, numpy/torch copies and the rollout buffer",
+    "gae": "returns and advantages (GAE) over the rollout",
+    "update": "PPO update: every epoch and minibatch, gradient steps",
+}
+
+
+def _timed(timers: dict[str, float], name: str, function: Callable) -> Callable:
+    def wrapped(*args, **kwargs):
+        start = time.perf_counter()
+        try:
+            return function(*args, **kwargs)
+        finally:
+            timers[name] += time.perf_counter() - start
+
+    return wrapped
+
+
+def iteration_profile(params: Params, terrains: TerrainSet, iterations: int = 3) -> dict[str, float]:
+    """Mean seconds per teacher PPO iteration in each phase of PHASES, over `iterations` iterations after a
+    warm-up one (the same model and env settings as `ppo_batched`)."""
+    env = Go2VecEnv(params.env, terrains)
+    model = make_ppo(env, params.teacher, seed_for(params, "teacher.training"))
+    per_iteration = model.n_steps * env.num_envs
+    model.learn(total_timesteps=per_iteration)  # warm-up: buffers allocated, first forward passes compiled
+    timers: dict[str, float] = defaultdict(float)
+    env.step_wait = _timed(timers, "simulation", env.step_wait)
+    model.rollout_buffer.compute_returns_and_advantage = _timed(
+        timers, "gae", model.rollout_buffer.compute_returns_and_advantage)
+    model.collect_rollouts = _timed(timers, "rollout", model.collect_rollouts)
+    model.train = _timed(timers, "update", model.train)
+    model.learn(total_timesteps=iterations * per_iteration, reset_num_timesteps=False)
+    split = {
+        "simulation": timers["simulation"],
+        "policy_and_buffer": timers["rollout"] - timers["simulation"] - timers["gae"],
+        "gae": timers["gae"],
+        "update": timers["update"],
+    }
+    return {name: seconds / iterations for name, seconds in split.items()}
+
+
+def format_profile(profile: dict[str, float]) -> str:
+    total = sum(profile.values())
+    lines = ["One teacher PPO iteration, mean seconds per phase:", "", "| phase | s | share | what |", "|---|---:|---:|---|"]
+    lines += [f"| {name} | {seconds:.2f} | {seconds / total:.0%} | {PHASES[name]} |" for name, seconds in profile.items()]
+    return "\n".join(lines)
+
+
 def gym_env_factory(params: Params, terrains: TerrainSet, index: int) -> Callable[[], Go2TerrainEnv]:
     def make() -> Go2TerrainEnv:
         torch.set_num_threads(1)
@@ -171,9 +221,12 @@ def format_table(results: dict[str, float], settings: BenchSettings) -> str:
 def run(params: Params, settings: BenchSettings, json_path: Path | None = None, log=print) -> str:
     """Measure every figure on the training terrains of `params` (generated in memory), write them with their
     ratios and settings to `json_path` (if given) and return the table."""
-    results = measure(params, generate_terrain_set(params.terrain, "train"), settings, log=log)
+    terrains = generate_terrain_set(params.terrain, "train")
+    results = measure(params, terrains, settings, log=log)
+    env_params = params.env.model_copy(update={"num_envs": settings.num_envs, "num_threads": settings.num_threads})
+    profile = iteration_profile(params.model_copy(update={"env": env_params}), terrains)
     if json_path is not None:
         payload = {**results, "ppo_batched_vs_ceiling": results["ppo_batched"] / results["ceiling"],
-                   "ratios": ratios(results), "settings": settings.__dict__}
+                   "ratios": ratios(results), "iteration_profile_s": profile, "settings": settings.__dict__}
         atomic_write_text(json_path, json.dumps(payload, indent=2) + "\n")
-    return format_table(results, settings)
+    return format_table(results, settings) + "\n\n" + format_profile(profile)
