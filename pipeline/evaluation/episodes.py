@@ -76,27 +76,40 @@ def run_episodes(
     return recorder.results(summaries, ended_at)  # type: ignore[arg-type]
 
 
-def summarize(episodes: list[dict]) -> dict[str, float | list[float]]:
+def succeeded(episode: dict, min_distance_m: float | None = None) -> bool:
+    """No fall, and (with `min_distance_m`) at least that far forward: a robot that stands still fails."""
+    return not episode["fell"] and (min_distance_m is None or episode["distance"] >= min_distance_m)
+
+
+def summarize(episodes: list[dict], min_distance_m: float | None = None) -> dict[str, float | list[float]]:
     """Means over one level's episodes of what the bars and reports use. Each episode is a dict with the
     keys of the environment's episode summary: `distance`, `fell`, `l` (control steps), `forward_velocity`,
-    `contact_fraction` and `mean_squared_torque` (the summary itself, or `episode_metrics` of a trace)."""
-    return {
+    `contact_fraction` and `mean_squared_torque` (the summary itself, or `episode_metrics` of a trace).
+    Success is `succeeded(episode, min_distance_m)`; with a distance, the summary also carries it and every
+    episode's distance (`episode_distances`, m) and fall (`episode_falls`), for statistics over episodes."""
+    summary = {
         "episodes": len(episodes),
         "forward_velocity": float(np.mean([e["forward_velocity"] for e in episodes])),
         "distance": float(np.mean([e["distance"] for e in episodes])),
         "fall_rate": float(np.mean([e["fell"] for e in episodes])),
-        "success_rate": float(np.mean([not e["fell"] for e in episodes])),
+        "success_rate": float(np.mean([succeeded(e, min_distance_m) for e in episodes])),
         "episode_length": float(np.mean([e["l"] for e in episodes])),
         "contact_fraction": np.mean([e["contact_fraction"] for e in episodes], axis=0).round(4).tolist(),
         "mean_squared_torque": float(np.mean([e["mean_squared_torque"] for e in episodes])),
     }
+    if min_distance_m is not None:
+        summary["success_min_distance_m"] = float(min_distance_m)
+        summary["episode_distances"] = [float(e["distance"]) for e in episodes]
+        summary["episode_falls"] = [bool(e["fell"]) for e in episodes]
+    return summary
 
 
 def evaluate_levels(
-    policy: Policy, env_params: EnvParams, terrains: TerrainSet, episodes: int, seed: int
+    policy: Policy, env_params: EnvParams, terrains: TerrainSet, episodes: int, seed: int,
+    min_distance_m: float | None = None,
 ) -> dict[str, dict]:
-    """`summarize(run_episodes(...))` on every level, in curriculum order (level k: seed + k)."""
+    """`summarize(run_episodes(...), min_distance_m)` on every level, in curriculum order (level k: seed + k)."""
     return {
-        level: summarize(run_episodes(policy, env_params, terrains, level, episodes, seed + index))
+        level: summarize(run_episodes(policy, env_params, terrains, level, episodes, seed + index), min_distance_m)
         for index, level in enumerate(LEVEL_NAMES)
     }

@@ -40,6 +40,16 @@ class AblateParams(StrictModel):
     """Episodes per level when each variant is evaluated."""
     eval_seed: int = Field(40_000, ge=0)
     """Seed of the variants' evaluation episodes (level k: this + k), the same episodes for every variant."""
+    learning_rate: float = Field(5e-4, gt=0.0, le=1.0)
+    """Adam learning rate every variant starts from (the seed document's 5e-4): the fixed schedule keeps it, the
+    adaptive one starts from it, so that only the schedule differs."""
+    success_min_distance_m: float = Field(5.0, ge=0.0)
+    """An evaluation episode succeeds when the robot does not fall *and* its base moves at least this far
+    forward, m (5 m in a 20 s episode is 0.25 m/s; a robot that stands still does not succeed)."""
+    bootstrap_seed: int = Field(0, ge=0)
+    """Seed of the report's stratified bootstrap of the claims (stream `report.bootstrap`)."""
+    bootstrap_resamples: int = Field(2000, ge=100)
+    """Bootstrap resamples per interval of the claims."""
 
     @model_validator(mode="after")
     def _non_empty_and_distinct(self) -> Self:

@@ -11,6 +11,7 @@ from pipeline.params import LEVEL_NAMES, Params
 from pipeline.seeds import seed_for
 from pipeline.teacher.policy import TeacherPolicy
 from pipeline.teacher.train import TeacherOutputs, read_log, train_teacher
+from pipeline.teacher.value_error import measure_value_error
 from pipeline.teacher.variants import SUMMARY_FILE, summarize_training, variant_name, variant_params
 from pipeline.terrain.store import load_terrains
 from pipeline.timing import StageClock
@@ -31,7 +32,7 @@ def run(
     )
     levels = evaluate_levels(
         TeacherPolicy(out / "model"), variant.env, eval_terrains, params.ablate.eval_episodes,
-        seed=seed_for(params, "ablate.evaluation"),
+        seed=seed_for(params, "ablate.evaluation"), min_distance_m=params.ablate.success_min_distance_m,
     )
     summary = {
         "variant": variant_name(schedule, ent_coef, seed),
@@ -44,6 +45,8 @@ def run(
         "hardest_level_success": levels[LEVEL_NAMES[-1]]["success_rate"],
         "mean_success": float(np.mean([levels[level]["success_rate"] for level in LEVEL_NAMES])),
         "levels": levels,
+        "value_error": measure_value_error(out / "model", variant.env, variant.teacher.ppo, eval_terrains,
+                                           params.ablate.eval_episodes, seed_for(params, "ablate.value_error")),
     }
     atomic_write_text(out / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
     return {**summary, "timing": clock.write(timing, training_wall_time_s=manifest["wall_time_s"])}

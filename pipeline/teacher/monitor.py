@@ -20,6 +20,8 @@ TRAIN_METRICS = {
     "entropy_loss": "train/entropy_loss",
     "policy_gradient_loss": "train/policy_gradient_loss",
     "approx_kl": "train/approx_kl",
+    "adaptive_kl": "train/adaptive_kl",
+    "adaptive_kl_last": "train/adaptive_kl_last",
     "clip_fraction": "train/clip_fraction",
     "std": "train/std",
 }

@@ -1,8 +1,11 @@
 """Stable-baselines3 PPO configured from `TeacherParams`, with the KL-adaptive learning rate built in.
 
-SB3 has no adaptive rule. `AdaptivePPO` owns it cleanly: a torch optimizer step pre-hook computes the exact
-Gaussian KL between the rollout policy and the current policy on the minibatch about to be applied, asks
-`KLAdaptiveLR` for the new rate and writes it into the optimizer. Everything else is SB3's PPO.
+SB3 has no adaptive rule. `AdaptivePPO` owns it cleanly: a torch optimizer step pre-hook computes rsl_rl's
+Gaussian KL (`schedules.gaussian_kl`) between the rollout policy and the current policy on the minibatch about
+to be applied, asks `KLAdaptiveLR` for the new rate and writes it into the optimizer. Everything else is SB3's
+PPO. The KL is measured under every schedule (a fixed run logs it too, for comparison) and logged per update
+as `train/adaptive_kl` (mean over the update's minibatches) and `train/adaptive_kl_last` (its last minibatch,
+the one that set the rate the update ends with); only the adaptive schedule acts on it.
 """
 
 import numpy as np
@@ -35,6 +38,7 @@ class AdaptivePPO(PPO):
     def __init__(self, *args, kl_schedule: KLAdaptiveLR | None = None, **kwargs) -> None:
         self.kl_schedule = kl_schedule
         self.last_kl = float("nan")
+        self._update_kls: list[float] = []
         self._old_distribution: tuple[torch.Tensor, torch.Tensor] | None = None
         super().__init__(*args, **kwargs)
 
@@ -44,12 +48,12 @@ class AdaptivePPO(PPO):
         if getattr(self, "kl_schedule", None) is not None:
             self.learning_rate = self.kl_schedule
         super()._setup_model()
-        if getattr(self, "kl_schedule", None) is not None:
-            self.policy.optimizer.register_step_pre_hook(self._adapt_learning_rate)
+        self.policy.optimizer.register_step_pre_hook(self._adapt_learning_rate)
         attach_update_guard(self.policy, self.policy.optimizer, "the PPO update")
 
     def train(self) -> None:
         self._old_distribution = None
+        self._update_kls = []
         try:
             super().train()
         except ValueError as error:  # torch.distributions refuses a non-finite mean or a zero std
@@ -57,8 +61,9 @@ class AdaptivePPO(PPO):
                 raise
             raise TrainingDivergedError(f"training diverged in the PPO update at {self.num_timesteps} steps: the "
                                         f"policy's action distribution became invalid ({error})") from None
+        self.logger.record("train/adaptive_kl", float(np.mean(self._update_kls)) if self._update_kls else np.nan)
+        self.logger.record("train/adaptive_kl_last", self.last_kl)
         if self.kl_schedule is not None:
-            self.logger.record("train/adaptive_kl", self.last_kl)
             self.logger.record("train/learning_rate", self.kl_schedule.lr)
 
     def _distribution(self, observations: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -67,6 +72,8 @@ class AdaptivePPO(PPO):
 
     def _adapt_learning_rate(self, optimizer, args, kwargs) -> None:
         buffer = self.rollout_buffer
+        if getattr(buffer, "last_batch_indices", None) is None:  # not our buffer: no minibatch to measure on
+            return
         with torch.no_grad():
             if self._old_distribution is None:  # first minibatch: parameters are still the rollout policy's
                 observations = torch.as_tensor(buffer.observations, device=self.device)
@@ -75,6 +82,9 @@ class AdaptivePPO(PPO):
             old_mean, old_std = (tensor[indices] for tensor in self._old_distribution)
             mean, std = self._distribution(torch.as_tensor(buffer.observations[buffer.last_batch_indices]))
             self.last_kl = float(gaussian_kl(old_mean, old_std, mean, std))
+        self._update_kls.append(self.last_kl)
+        if self.kl_schedule is None:
+            return
         lr = self.kl_schedule.update(self.last_kl)
         for group in optimizer.param_groups:
             group["lr"] = lr

@@ -1,4 +1,13 @@
-"""Learning-rate schedules: fixed, linear decay, and rsl_rl's KL-adaptive rule."""
+"""Learning-rate schedules: fixed, linear decay, and rsl_rl's KL-adaptive rule.
+
+The adaptive rule is rsl_rl's (`rsl_rl/algorithms/ppo.py`, `PPO.update`): before every minibatch's optimizer
+step, the KL divergence between the rollout policy (the Gaussian the actions were sampled from) and the
+current policy, on that minibatch's observations, summed over action dimensions and averaged over samples;
+lr / 1.5 when it exceeds 2 x target, lr x 1.5 when it lies in (0, target / 2), clamped to [1e-5, 1e-2].
+rsl_rl computes the log-ratio term as log(sigma / sigma_old + 1e-5); `gaussian_kl` keeps that epsilon, so the
+first minibatch of every update, where the two policies are still equal, measures 1e-5 per action dimension
+(> 0) and raises the rate x 1.5 as rsl_rl does (with the exact KL of 0 it was left unchanged).
+"""
 
 from dataclasses import dataclass
 
@@ -31,9 +40,15 @@ class KLAdaptiveLR:
         return self.lr
 
 
+RSL_RL_LOG_EPSILON = 1e-5
+"""Added to sigma / sigma_old inside the log of the KL, as rsl_rl does."""
+
+
 def gaussian_kl(old_mean: torch.Tensor, old_std: torch.Tensor, mean: torch.Tensor, std: torch.Tensor) -> torch.Tensor:
-    """Mean over samples of the exact KL(old || new) between diagonal Gaussians (summed over action dims)."""
-    per_dim = torch.log(std / old_std) + (old_std**2 + (old_mean - mean) ** 2) / (2.0 * std**2) - 0.5
+    """Mean over samples of KL(old || new) between diagonal Gaussians (summed over action dims), computed as
+    rsl_rl computes it: exact but for `RSL_RL_LOG_EPSILON` in the log term (about 1e-5 per dimension)."""
+    per_dim = (torch.log(std / old_std + RSL_RL_LOG_EPSILON)
+               + (old_std**2 + (old_mean - mean) ** 2) / (2.0 * std**2) - 0.5)
     return per_dim.sum(dim=-1).mean()
 
 

@@ -24,8 +24,8 @@ from pipeline.terrain.store import load_terrains
 
 OBSERVATION_CLIP = 10.0
 """Normalized observations are clipped to +-this."""
-NOT_SAVED = ("start_time", "_old_distribution", "ep_info_buffer", "ep_success_buffer")
-"""PPO attributes left out of model.zip: the wall-clock start, the adaptive rule's per-update cache and SB3's
+NOT_SAVED = ("start_time", "_old_distribution", "_update_kls", "ep_info_buffer", "ep_success_buffer")
+"""PPO attributes left out of model.zip: the wall-clock start, the adaptive rule's per-update caches and SB3's
 episode-info buffers (wall times in them). None is needed to load, resume or run the policy, and without
 them the file is a function of params and code alone."""
 LOCK_FILE = ".lock"
@@ -69,7 +69,9 @@ def write_log(path: Path, rows: list[dict], with_wall_time: bool = False) -> Non
         atomic_write_text(path, "")
         return
     buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=list(rows[0]))
+    # Every column of any row, in order of first appearance: a run resumed from a checkpoint written by older
+    # code has rows without the columns added since (left empty).
+    writer = csv.DictWriter(buffer, fieldnames=list(dict.fromkeys(key for row in rows for key in row)), restval="")
     writer.writeheader()
     for row in rows:
         writer.writerow({k: ("" if isinstance(v, float) and math.isnan(v) else v) for k, v in row.items()})

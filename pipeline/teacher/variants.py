@@ -1,6 +1,7 @@
 """Variants of the teacher for the ablation: their names, their params, and their training summaries.
 
-A variant is the default teacher with its learning rate schedule, entropy coefficient and seed replaced and
+A variant is the default teacher with its learning rate schedule, entropy coefficient and seed replaced, its
+(initial) learning rate set to `ablate.learning_rate` (both schedules start from the same rate) and
 `ablate.total_timesteps` steps. Its summary carries what the report compares: peak and final return (means
 over `SMOOTHING` PPO iterations, so one lucky batch does not count as a peak) and the value loss at the end.
 """
@@ -28,7 +29,7 @@ def variant_stage(schedule: str, ent_coef: float, seed: int) -> str:
 def variant_params(params: Params, schedule: str, ent_coef: float, seed: int) -> Params:
     """`params` with the variant's teacher settings (validated like any params file)."""
     raw = params.model_dump(mode="json")
-    raw["teacher"]["ppo"].update(schedule=schedule, ent_coef=ent_coef)
+    raw["teacher"]["ppo"].update(schedule=schedule, ent_coef=ent_coef, learning_rate=params.ablate.learning_rate)
     raw["teacher"].update(seed=seed, total_timesteps=params.ablate.total_timesteps)
     return validate_params(raw, f"ablation variant {variant_name(schedule, ent_coef, seed)}")
 
