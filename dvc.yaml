@@ -350,6 +350,8 @@ stages:
       - pipeline/errors.py
       - pipeline/evaluation/__init__.py
       - pipeline/evaluation/episodes.py
+      - pipeline/evaluation/metrics.py
+      - pipeline/evaluation/trace.py
       - pipeline/files.py
       - pipeline/hashing.py
       - pipeline/loading.py
@@ -374,6 +376,7 @@ stages:
       - pipeline/teacher/ppo.py
       - pipeline/teacher/schedules.py
       - pipeline/teacher/train.py
+      - pipeline/teacher/value_error.py
       - pipeline/teacher/variants.py
       - pipeline/terrain/__init__.py
       - pipeline/terrain/generate.py

@@ -14,7 +14,7 @@ from pipeline.errors import PipelineError
 RUN_COLUMNS = ("variant", "schedule", "ent_coef", "seed", "timesteps", "peak_return",
                "final_return", "final_value_loss", "final_learning_rate", "hardest_level_success", "mean_success")
 COMPARED = ("peak_return", "final_return", "final_value_loss", "hardest_level_success", "mean_success",
-            "hardest_level_distance", "mean_distance")
+            "hardest_level_distance", "mean_distance", "value_l2_error")
 """Columns summarized as mean and spread over seeds."""
 
 
@@ -35,8 +35,12 @@ def _read_summary(path: Path, rerun: str) -> dict:
 def _run_row(variant: Path, rerun: str) -> dict:
     summary = _read_summary(variant / SUMMARY_FILE, rerun)
     distances = [summary["levels"][level]["distance"] for level in LEVEL_NAMES]
+    value_error = summary.get("value_error") if isinstance(summary.get("value_error"), dict) else {}
     return {**{key: summary[key] for key in RUN_COLUMNS}, "folder": str(variant),
-            "hardest_level_distance": distances[-1], "mean_distance": float(np.mean(distances))}
+            "hardest_level_distance": distances[-1], "mean_distance": float(np.mean(distances)),
+            # Optional: summaries written before these were measured read as NaN (the claims say so).
+            "value_l2_error": float(value_error.get("lambda_l2_error", np.nan)),
+            "success_min_distance_m": float(summary["levels"][LEVEL_NAMES[-1]].get("success_min_distance_m", np.nan))}
 
 
 def load_runs(folder: Path, expected: list[tuple[str, float, int]] | None = None) -> pd.DataFrame:
@@ -92,6 +96,20 @@ def training_curves(runs: pd.DataFrame) -> dict[tuple[str, float], pd.DataFrame]
                 [row["mean_return"] for row in log], index=[int(row["timesteps"]) for row in log]
             )
         curves[(schedule, float(ent_coef))] = pd.DataFrame(columns).sort_index()
+    return curves
+
+
+def optimizer_curves(runs: pd.DataFrame, schedule: str = "adaptive") -> dict[str, pd.DataFrame]:
+    """Per run of `schedule` (by variant name): timesteps, learning_rate and the KL the adaptive rule saw
+    (`adaptive_kl`, the update's mean, and `adaptive_kl_last`; NaN in logs written before they were logged;
+    SB3's `approx_kl` beside them)."""
+    curves = {}
+    for _, run in runs[runs.schedule == schedule].iterrows():
+        log = pd.DataFrame(read_log(Path(run["folder"]) / "training.csv"))
+        for column in ("adaptive_kl", "adaptive_kl_last"):
+            if column not in log:
+                log[column] = np.nan
+        curves[run["variant"]] = log[["timesteps", "learning_rate", "adaptive_kl", "adaptive_kl_last", "approx_kl"]]
     return curves
 
 

@@ -1,99 +1,180 @@
-"""Plain verdicts on the seed document's three claims, computed from the stage outputs.
+"""Verdicts on the seed document's four claims, each from stratified-bootstrap intervals (`stats`).
 
-A comparison "holds" when the difference of means is in the claimed direction and larger than twice its
-standard error over runs; it "does not hold" when it is that large the other way; otherwise the runs here
-cannot tell the two apart ("not resolved"). With one run per side there is no spread, so the verdict says
-so and rests on the sign alone.
+Every claim is one or more comparisons (`stats.Comparison`); a claim **holds** when every comparison holds,
+is **contradicted** when any is contradicted, and is otherwise **not resolved**. The ablation's comparisons
+are over runs, stratified by the cell of the factor not compared (the entropy coefficient when schedules are
+compared, the schedule when entropy coefficients are); the student's are over evaluation episodes,
+stratified by level. Comparison i draws its resamples from stream `report.bootstrap`, index i.
+
+1. adaptive vs fixed learning rate: higher peak return (IQM), smaller spread of the final return over seeds,
+   and farther on the hardest level (IQM of the evaluation distance);
+2. entropy c2 = 0.01 vs 0: higher success, averaged over levels and on the hardest level, where success
+   needs no fall and `ablate.success_min_distance_m` of forward distance;
+3. value-function L2 error lower in the best setup (the cell other than the baseline with the highest IQM
+   of the peak return; chosen from these same runs, so the comparison favours it) than in the baseline
+   (fixed rate, c2 = 0: plain PPO), measured under the stochastic policy against the GAE(lambda) targets the
+   critic was trained on (`pipeline.teacher.value_error`);
+4. the student nearly as good as the teacher: success per episode (no fall) at most the student bar's
+   fall-rate gap below the teacher's (a non-inferiority margin). The evaluate stage stores per-level
+   rates and means, not per-episode distances: success per episode is rebuilt from the rates and the
+   episode counts (exact for 0/1 outcomes); distance enters as the per-level ratio of means, without an
+   interval.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
+import pandas as pd
 
 from pipeline.evaluation.comparison import compare_with_teacher, meets_bar
-from pipeline.params import LEVEL_NAMES
+from pipeline.params import LEVEL_NAMES, Params
 from pipeline.params.student import STUDENT_BAR_DISTANCE_RATIO, STUDENT_BAR_FALL_RATE_GAP
-from pipeline.reporting.stats import one_fall_in_points
+from pipeline.reporting.stats import Comparison, compare_arms, iqm
+from pipeline.seeds import seed_for
+
+BASELINE = ("fixed", 0.0)
+"""(schedule, c2) of the baseline of claim 3: plain PPO with a fixed rate and no entropy bonus."""
 
 
 @dataclass(frozen=True)
 class Verdict:
     claim: str
     verdict: str
-    """`holds`, `does not hold` or `not resolved`."""
+    """`holds`, `contradicted` or `not resolved`."""
     evidence: str
+    comparisons: tuple[Comparison, ...] = field(default=())
+    unit: str = "seeds per cell"
+    """What `Comparison.seeds_needed` counts for this claim."""
 
 
-def compare(better: np.ndarray, worse: np.ndarray) -> tuple[str, float, float]:
-    """(verdict, difference of means, its standard error) for the claim mean(better) > mean(worse)."""
-    better, worse = np.asarray(better, float), np.asarray(worse, float)
-    difference = float(better.mean() - worse.mean())
-    variance = sum(v.var(ddof=1) / len(v) for v in (better, worse) if len(v) > 1)
-    error = float(np.sqrt(variance))
-    if error == 0.0:
-        verdict = "holds" if difference > 0 else "does not hold" if difference < 0 else "not resolved"
-    elif difference > 2 * error:
-        verdict = "holds"
-    elif difference < -2 * error:
-        verdict = "does not hold"
-    else:
-        verdict = "not resolved"
-    return verdict, difference, error
+def combine(comparisons: list[Comparison]) -> str:
+    """The claim's verdict from its comparisons' (module docstring)."""
+    verdicts = [c.verdict for c in comparisons]
+    if verdicts and all(v == "holds" for v in verdicts):
+        return "holds"
+    return "contradicted" if "contradicted" in verdicts else "not resolved"
 
 
-def adaptive_beats_fixed(runs) -> Verdict:
-    """Seed claim: the adaptive schedule reaches a higher peak reward and converges more consistently."""
-    claim = "The adaptive learning rate reaches a higher peak reward than a fixed one"
+class _Bootstrap:
+    """Numbers the comparisons of one report, each with its own seed from stream `report.bootstrap`."""
+
+    def __init__(self, params: Params) -> None:
+        self.params, self.index = params, 0
+
+    def compare(self, *args, **kwargs) -> Comparison:
+        seed = seed_for(self.params, "report.bootstrap", self.index)
+        self.index += 1
+        return compare_arms(*args, seed=seed, resamples=self.params.ablate.bootstrap_resamples, **kwargs)
+
+
+def arm(runs: pd.DataFrame, column: str, stratum: str) -> dict[object, np.ndarray]:
+    """Stratum value -> `column` of `runs` in it."""
+    return {key: group[column].to_numpy(float) for key, group in runs.groupby(stratum, sort=True)}
+
+
+def adaptive_beats_fixed(runs: pd.DataFrame, bootstrap: _Bootstrap) -> Verdict:
+    """Seed claim 1: higher peak reward, more consistent convergence, especially on the hard levels."""
+    claim = ("The adaptive learning rate reaches a higher peak reward and converges more consistently than a "
+             "fixed one, especially on the hardest level")
     adaptive, fixed = runs[runs.schedule == "adaptive"], runs[runs.schedule == "fixed"]
     if adaptive.empty or fixed.empty:
         return Verdict(claim, "not resolved", "the ablation has no adaptive or no fixed runs")
-    verdict, difference, error = compare(adaptive.peak_return, fixed.peak_return)
-    consistency = (
-        f"Spread of the final return over runs (std): adaptive {adaptive.final_return.std(ddof=1):.1f}, "
-        f"fixed {fixed.final_return.std(ddof=1):.1f}." if min(len(adaptive), len(fixed)) > 1 else ""
-    )
-    evidence = (
-        f"Peak return, mean over {len(adaptive)} adaptive and {len(fixed)} fixed runs: "
-        f"{adaptive.peak_return.mean():.1f} vs {fixed.peak_return.mean():.1f} "
-        f"(difference {difference:+.1f} ± {error:.1f} standard error). {consistency}"
-    )
-    return Verdict(claim, verdict, evidence.strip())
+    comparisons = [
+        bootstrap.compare("peak training return", "adaptive", arm(adaptive, "peak_return", "ent_coef"),
+                          "fixed", arm(fixed, "peak_return", "ent_coef"), "greater"),
+        bootstrap.compare("spread over seeds of the final training return", "adaptive",
+                          arm(adaptive, "final_return", "ent_coef"), "fixed", arm(fixed, "final_return", "ent_coef"),
+                          "less", statistic="spread"),
+        bootstrap.compare(f"distance on {LEVEL_NAMES[-1]} (m)", "adaptive",
+                          arm(adaptive, "hardest_level_distance", "ent_coef"), "fixed",
+                          arm(fixed, "hardest_level_distance", "ent_coef"), "greater"),
+    ]
+    cells = ", ".join(f"c2={key:g}: {len(group)} adaptive / {(fixed.ent_coef == key).sum()} fixed"
+                      for key, group in adaptive.groupby("ent_coef"))
+    return Verdict(claim, combine(comparisons), f"Runs per cell ({cells}).", tuple(comparisons))
 
 
-def entropy_gives_robust_gaits(runs) -> Verdict:
-    """Seed claim: c2 = 0.01 finds more robust gaits than no entropy bonus (success over levels)."""
-    claim = "Entropy regularization (c2 > 0; the seed's 0.01) gives more robust gaits than c2 = 0"
+def entropy_gives_robust_gaits(runs: pd.DataFrame, bootstrap: _Bootstrap, min_distance_m: float) -> Verdict:
+    """Seed claim 2: c2 = 0.01 finds more robust gaits than c2 = 0 (success = no fall and a distance)."""
+    claim = (f"Entropy regularization (c2 = 0.01 against 0) gives more robust gaits (success: no fall and at "
+             f"least {min_distance_m:g} m forward)")
     with_entropy, without = runs[runs.ent_coef > 0], runs[runs.ent_coef == 0]
     if with_entropy.empty or without.empty:
         return Verdict(claim, "not resolved", "the ablation lacks runs with or without entropy")
-    verdict, difference, error = compare(with_entropy.mean_success, without.mean_success)
-    evidence = (
-        f"Success rate (no fall) averaged over the four levels, mean over {len(with_entropy)} runs with and "
-        f"{len(without)} without: {with_entropy.mean_success.mean():.2f} vs {without.mean_success.mean():.2f} "
-        f"(difference {difference:+.2f} ± {error:.2f}); on the hardest level "
-        f"{with_entropy.hardest_level_success.mean():.2f} vs {without.hardest_level_success.mean():.2f}. "
-        f"Distance per episode, mean over levels: {with_entropy.mean_distance.mean():.1f} m vs "
-        f"{without.mean_distance.mean():.1f} m."
-    )
-    return Verdict(claim, verdict, evidence)
+    comparisons = [
+        bootstrap.compare("success averaged over the levels", "c2>0", arm(with_entropy, "mean_success", "schedule"),
+                          "c2=0", arm(without, "mean_success", "schedule"), "greater"),
+        bootstrap.compare(f"success on {LEVEL_NAMES[-1]}", "c2>0",
+                          arm(with_entropy, "hardest_level_success", "schedule"),
+                          "c2=0", arm(without, "hardest_level_success", "schedule"), "greater"),
+    ]
+    if runs.success_min_distance_m.isna().any():
+        evidence = ("These summaries were written before success needed a distance: here success is only no fall, "
+                    "and a robot that stands still succeeds (rerun the ablation).")
+    else:
+        evidence = f"Success needs no fall and at least {min_distance_m:g} m forward in the episode."
+    return Verdict(claim, combine(comparisons), evidence, tuple(comparisons))
 
 
-def student_near_teacher(metrics: dict) -> Verdict:
-    """Seed claim: the proprioceptive student performs nearly as well as the teacher (the issue's bar)."""
-    claim = (f"The student performs nearly as well as the teacher (per level: distance ≥ "
-             f"{STUDENT_BAR_DISTANCE_RATIO:.0%} of the teacher's, fall rate at most "
-             f"{STUDENT_BAR_FALL_RATE_GAP * 100:.0f} points higher)")
-    comparison = compare_with_teacher(metrics["student"], metrics["teacher"])
-    passed, parts = [], []
+def best_setup(runs: pd.DataFrame) -> tuple[str, float] | None:
+    """The (schedule, c2) cell other than `BASELINE` with the highest IQM of the peak return."""
+    cells = {key: iqm(group.peak_return) for key, group in runs.groupby(["schedule", "ent_coef"], sort=True)
+             if (key[0], float(key[1])) != BASELINE}
+    return max(cells, key=cells.get) if cells else None
+
+
+def value_error_lower_in_best_setup(runs: pd.DataFrame, bootstrap: _Bootstrap) -> Verdict:
+    """Seed claim 3: the best setup's critic has a lower L2 error than the baseline's."""
+    claim = "The value function's L2 error is lower in the best setup than in the baseline (fixed rate, c2 = 0)"
+    if "value_l2_error" not in runs or runs.value_l2_error.isna().any():
+        return Verdict(claim, "not resolved", "the ablation's summaries carry no value error (written by an older "
+                       "`quadrl ablate`; rerun the ablation)")
+    best = best_setup(runs)
+    baseline = runs[(runs.schedule == BASELINE[0]) & (runs.ent_coef == BASELINE[1])]
+    if best is None or baseline.empty:
+        return Verdict(claim, "not resolved", "the ablation lacks the baseline cell or any other cell")
+    chosen = runs[(runs.schedule == best[0]) & (runs.ent_coef == best[1])]
+    name = f"{best[0]}, c2={best[1]:g}"
+    comparison = bootstrap.compare("critic L2 error against its GAE(lambda) targets, stochastic policy",
+                                   name, {"cell": chosen.value_l2_error.to_numpy(float)}, "baseline",
+                                   {"cell": baseline.value_l2_error.to_numpy(float)}, "less")
+    evidence = (f"Best setup by the IQM of the peak return: {name} (picked from these runs, which favours it). "
+                f"Error in the critic's scaled-reward units, mean over the levels' evaluation episodes.")
+    return Verdict(claim, comparison.verdict, evidence, (comparison,))
+
+
+def _episode_successes(level_metrics: dict) -> np.ndarray:
+    episodes = int(level_metrics["episodes"])
+    successes = round(level_metrics["success_rate"] * episodes)
+    return np.array([1.0] * successes + [0.0] * (episodes - successes))
+
+
+def student_near_teacher(evaluation: dict, bootstrap: _Bootstrap) -> Verdict:
+    """Seed claim 4: the proprioceptive student performs nearly as well as the teacher."""
+    claim = (f"The student performs nearly as well as the teacher (success per episode at most "
+             f"{STUDENT_BAR_FALL_RATE_GAP * 100:.0f} points below the teacher's, over the levels)")
+    student = {level: _episode_successes(evaluation["student"][level]) for level in LEVEL_NAMES}
+    teacher = {level: _episode_successes(evaluation["teacher"][level]) for level in LEVEL_NAMES}
+    comparison = bootstrap.compare("success per evaluation episode (no fall)", "student", student, "teacher",
+                                   teacher, "greater", statistic="mean", threshold=-STUDENT_BAR_FALL_RATE_GAP)
+    rows = compare_with_teacher(evaluation["student"], evaluation["teacher"])
+    bar = []
     for level in LEVEL_NAMES:
-        row = comparison[level]
-        ok = meets_bar(row)
-        passed.append(ok)
-        ratio_text = "n/a" if row["distance_ratio"] is None else f"{row['distance_ratio']:.2f}"
-        parts.append(f"{level} {ratio_text} / {row['fall_rate_gap'] * 100:+.0f} pts{'' if ok else ' (misses)'}")
-    verdict = "holds" if all(passed) else "does not hold"
-    episodes = metrics["teacher"][LEVEL_NAMES[0]].get("episodes")
-    resolution = f" {one_fall_in_points(episodes)}" if episodes else ""
-    evidence = (f"Met on {sum(passed)} of {len(passed)} levels. Distance ratio / fall-rate gap: " + "; ".join(parts)
-                + "." + resolution)
-    return Verdict(claim, verdict, evidence)
+        ratio = rows[level]["distance_ratio"]
+        bar.append(f"{level} {'n/a' if ratio is None else f'{ratio:.2f}'}{'' if meets_bar(rows[level]) else ' (misses the bar)'}")
+    evidence = (f"Success rebuilt per episode from the evaluate stage's rates and episode counts (margin "
+                f"{-STUDENT_BAR_FALL_RATE_GAP:+.2f}). Distance ratio of the means "
+                f"(per-episode distances are not stored by the evaluate stage, so no interval; the student bar "
+                f"asks ≥ {STUDENT_BAR_DISTANCE_RATIO:.2f}): " + "; ".join(bar) + ".")
+    return Verdict(claim, comparison.verdict, evidence, (comparison,), unit="episodes per level")
+
+
+def all_verdicts(params: Params, runs: pd.DataFrame, evaluation: dict) -> list[Verdict]:
+    """The four claims, in the seed document's order, with one bootstrap stream numbering their comparisons."""
+    bootstrap = _Bootstrap(params)
+    return [
+        adaptive_beats_fixed(runs, bootstrap),
+        entropy_gives_robust_gaits(runs, bootstrap, params.ablate.success_min_distance_m),
+        value_error_lower_in_best_setup(runs, bootstrap),
+        student_near_teacher(evaluation, bootstrap),
+    ]

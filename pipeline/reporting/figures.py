@@ -124,3 +124,29 @@ def ablation_bars(summary: pd.DataFrame, path: Path) -> Path:
         axis.set_title(title)
         axis.grid(axis="y", alpha=0.3)
     return _save(figure, path)
+
+
+def adaptive_rate_curves(curves: dict[str, pd.DataFrame], target_kl: float, floor: float, path: Path) -> Path:
+    """Every adaptive run's learning rate at the end of each update (log scale, the rule's floor dashed) and
+    the KL the rule saw, the update's mean and its last minibatch (log scale; 2 x target and target / 2, the
+    rule's thresholds, dashed). Logs without the rule's KL show SB3's approx_kl instead."""
+    figure, (rate_axis, kl_axis) = plt.subplots(1, 2, figsize=(12, 4.2), sharex=True)
+    for index, (name, log) in enumerate(sorted(curves.items())):
+        color = plt.cm.tab10(index % 10)
+        steps = log["timesteps"] / 1e6
+        rate_axis.plot(steps, log["learning_rate"], lw=0.8, color=color, label=name)
+        if log["adaptive_kl"].notna().any():
+            kl_axis.plot(steps, log["adaptive_kl"], lw=0.8, color=color, label=f"{name} mean")
+            kl_axis.plot(steps, log["adaptive_kl_last"], lw=0.5, ls=":", color=color, label=f"{name} last minibatch")
+        else:
+            kl_axis.plot(steps, log["approx_kl"], lw=0.8, color=color, label=f"{name} (SB3 approx_kl)")
+    rate_axis.axhline(floor, ls="--", color="grey", lw=1)
+    for value in (2 * target_kl, target_kl / 2):
+        kl_axis.axhline(value, ls="--", color="grey", lw=1)
+    rate_axis.set(yscale="log", title="learning rate after each update", xlabel="environment steps (millions)")
+    kl_axis.set(yscale="log", title="KL(rollout policy || current policy)", xlabel="environment steps (millions)")
+    for axis in (rate_axis, kl_axis):
+        axis.grid(alpha=0.3)
+    rate_axis.legend(fontsize=7)
+    kl_axis.legend(fontsize=6, ncol=2)
+    return _save(figure, path)

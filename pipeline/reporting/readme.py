@@ -51,7 +51,8 @@ def render_readme(data: ReportData, base: Path) -> str:
         _comparison_section(data.evaluation, link["comparison"]),
         _student_section(data.student_metrics, link["student"]),
         _ablation_section(params, data.summary, link["ablation_curves"], link["ablation_bars"]),
-        _claims_section(data.verdicts),
+        _adaptive_rate_section(params, data.runs, link["adaptive_rate"]),
+        _claims_section(params, data.verdicts),
         _recordings_section(data.evaluation_run),
         _reproduce_section(),
     ]
@@ -186,27 +187,79 @@ def _ablation_section(params: Params, summary: pd.DataFrame, curves: str, bars: 
     rows = [[row["schedule"], f"{row['ent_coef']:g}", int(row["seeds"]), mean_std(row, "peak_return"),
              mean_std(row, "final_return"), mean_std(row, "final_value_loss", 4),
              mean_std(row, "mean_success", 2), mean_std(row, "hardest_level_success", 2),
-             mean_std(row, "mean_distance", 1), mean_std(row, "hardest_level_distance", 1)]
+             mean_std(row, "mean_distance", 1), mean_std(row, "hardest_level_distance", 1),
+             mean_std(row, "value_l2_error", 4)]
             for _, row in summary.iterrows()]
     headers = ["schedule", "c2", "seeds", "peak return", "final return", "final value loss", "success (levels)",
-               "success (hardest)", "distance (levels, m)", "distance (hardest, m)"]
+               "success (hardest)", "distance (levels, m)", "distance (hardest, m)", "value error"]
     return "\n".join([
         "## Ablation: learning rate schedule x entropy coefficient", "",
         f"Each run is the default teacher at {params.ablate.total_timesteps:,} steps; mean ± standard deviation "
-        f"over seeds. Returns are 10-iteration averages of the training episodes' return; success (no fall) and "
-        f"distance per episode are measured afterwards with {params.ablate.eval_episodes} deterministic episodes "
-        f"per level (a robot that stands still succeeds, so read success beside distance).", "",
-        markdown_table(headers, rows, "lrr" + "r" * 7),
+        f"over seeds; every run starts from the learning rate {params.ablate.learning_rate:g}. Returns are "
+        f"10-iteration averages of the training episodes' return; success and distance per episode are measured "
+        f"afterwards with {params.ablate.eval_episodes} deterministic episodes per level, where success is no fall "
+        f"and at least {params.ablate.success_min_distance_m:g} m forward (`ablate.success_min_distance_m`). The "
+        f"value error is the critic's L2 error against its GAE(lambda) targets under the stochastic policy "
+        f"(`pipeline/teacher/value_error.py`).", "",
+        markdown_table(headers, rows, "lrr" + "r" * 8),
         f"![ablation curves]({curves})", "", f"![ablation bars]({bars})", "",
     ])
 
 
-def _claims_section(verdicts: list[claims.Verdict]) -> str:
+def _adaptive_rate_section(params: Params, runs: pd.DataFrame, figure: str) -> str:
+    adaptive = runs[runs.schedule == "adaptive"]
+    rates = ", ".join(f"{row.variant} {row.final_learning_rate:.2g}" for row in adaptive.itertuples())
+    return "\n".join([
+        "## The adaptive learning rate", "",
+        f"rsl_rl's rule: before every minibatch step, the KL between the rollout policy and the current one; "
+        f"lr / 1.5 above {2 * params.teacher.ppo.target_kl:g} (2 x target), x 1.5 below "
+        f"{params.teacher.ppo.target_kl / 2:g}, within [1e-5, 1e-2]; both arms start from "
+        f"{params.ablate.learning_rate:g}. Learning rate and KL of every adaptive run:", "",
+        f"![adaptive learning rate and KL]({figure})", "",
+        f"Final learning rates: {rates or 'no adaptive runs'}.", "",
+    ])
+
+
+def _triple(t: tuple[float, float, float], digits: int) -> str:
+    return f"{t[0]:.{digits}f} [{t[1]:.{digits}f}, {t[2]:.{digits}f}]"
+
+
+def _digits(metric: str) -> int:
+    return 4 if "error" in metric else 2 if "success" in metric else 1
+
+
+def _claims_section(params: Params, verdicts: list[claims.Verdict]) -> str:
     lines = ["## The seed document's claims", "",
-             "A comparison holds when the difference of means is in the claimed direction and larger than twice "
-             "its standard error over runs; \"not resolved\" means these runs cannot tell the two apart.", ""]
+             "Each comparison gives a point estimate and a 95 % interval from a stratified bootstrap "
+             f"({params.ablate.bootstrap_resamples} resamples, seed `ablate.bootstrap_seed` = "
+             f"{params.ablate.bootstrap_seed}): runs are resampled inside each cell of the factor not compared "
+             "(episodes inside each level for the student). Estimators as in rliable (Agarwal et al., 2021): the "
+             "interquartile mean (IQM) of each arm and its difference, and the probability of improvement "
+             "P(X > Y); consistency is the spread (standard deviation over seeds inside a cell); the student's "
+             "0/1 successes are compared by their mean. A comparison **holds** when the interval of the difference "
+             "excludes 0 (the margin, for \"nearly as good\") in the claimed direction, is **contradicted** when it "
+             "excludes it the other way, and is otherwise **not resolved**; a claim holds when all its comparisons "
+             "hold and is contradicted when one is. \"Needed\": runs per cell (episodes per level for the student) "
+             "that would resolve the observed difference (in whichever direction it points), n = 2 (1.96 + 0.84)² s² / d² per arm over the cells, "
+             "with d the observed difference and s the within-cell standard deviation of the runs (a two-sided "
+             "test at 5 % with power 0.8).", ""]
+    headers = ["comparison", "claimed", "x: estimate [95 %]", "y: estimate [95 %]", "difference [95 %]",
+               "P(X > Y) [95 %]", "verdict", "needed"]
     for verdict in verdicts:
-        lines += [f"**{verdict.claim}: {verdict.verdict}.** {verdict.evidence}", ""]
+        lines += [f"**{verdict.claim}: {verdict.verdict}.**", ""]
+        if verdict.comparisons:
+            rows = []
+            for c in verdict.comparisons:
+                digits = _digits(c.metric)
+                rows.append([
+                    f"{c.metric} ({c.statistic})", f"{c.x_name} {'>' if c.direction == 'greater' else '<'} {c.y_name}"
+                    + (f" {c.threshold:+g}" if c.threshold else ""),
+                    f"{c.x_name} {_triple(c.x_estimate, digits)}", f"{c.y_name} {_triple(c.y_estimate, digits)}",
+                    _triple(c.difference, digits), "" if c.probability is None else _triple(c.probability, 2),
+                    c.verdict, "" if c.seeds_needed is None else f"{c.seeds_needed} {verdict.unit}",
+                ])
+            lines += [markdown_table(headers, rows, "l" * 8), ""]
+        lines += [verdict.evidence, ""]
     return "\n".join(lines)
 
 

@@ -95,6 +95,12 @@ def probability_of_improvement(x: Arm, y: Arm) -> float:
     return float(np.mean([_pair_probability(np.asarray(x[s]), np.asarray(y[s])) for s in shared]))
 
 
+def mean_difference(x: Arm, y: Arm) -> float:
+    """Mean of x's pooled scores minus y's (for 0/1 scores such as per-episode success, where the IQM of a
+    rate above 75 % is 1)."""
+    return float(pooled(x).mean() - pooled(y).mean())
+
+
 def spread(arm: Arm) -> float:
     """Mean over strata of the standard deviation (ddof 1) of the runs in each; NaN if no stratum has 2 runs."""
     stds = [float(np.std(values, ddof=1)) for values in arm.values() if len(values) > 1]
@@ -179,9 +185,9 @@ class Comparison:
     y_name: str
     direction: str
     """The claim: x's statistic is `greater` or `less` than y's."""
-    x_iqm: tuple[float, float, float]
-    y_iqm: tuple[float, float, float]
-    """(estimate, low, high) of each arm's IQM (one-arm stratified bootstrap)."""
+    x_estimate: tuple[float, float, float]
+    y_estimate: tuple[float, float, float]
+    """(estimate, low, high) of each arm's own `statistic` (one-arm stratified bootstrap)."""
     difference: tuple[float, float, float]
     """(estimate, low, high) of the compared statistic's difference x - y."""
     probability: tuple[float, float, float] | None
@@ -190,37 +196,44 @@ class Comparison:
     runs: tuple[int, int]
     strata: int
     seeds_needed: int | None
-    """Seeds per stratum that would resolve the observed difference (None when it is resolved or unknowable)."""
+    """Runs per stratum that would resolve the observed difference (None when it is resolved or unknowable)."""
     statistic: str = "IQM"
+    """`IQM`, `mean` or `spread`: what is compared."""
     threshold: float = 0.0
+    """The difference the claim must clear (0, or -margin for "nearly as good")."""
 
 
-def _one_arm_iqm(arm: dict, seed: int, resamples: int) -> tuple[float, float, float]:
-    return stratified_bootstrap(lambda a, _: iqm(pooled(a)), arm, arm, seed, resamples)
+STATISTICS = {"IQM": iqm_difference, "mean": mean_difference, "spread": spread_difference}
+"""Compared statistic -> its difference x - y."""
+
+
+def _one_arm(arm: dict, statistic: str, seed: int, resamples: int) -> tuple[float, float, float]:
+    location = {"IQM": lambda a: iqm(pooled(a)), "mean": lambda a: float(pooled(a).mean()), "spread": spread}
+    return stratified_bootstrap(lambda a, _: location[statistic](a), arm, arm, seed, resamples)
 
 
 def compare_arms(
     metric: str, x_name: str, x: Arm, y_name: str, y: Arm, direction: str, seed: int, resamples: int = 2000,
     statistic: str = "IQM", threshold: float = 0.0,
 ) -> Comparison:
-    """The claim "x's `statistic` (IQM or spread) is `direction` than y's [by more than `threshold`]", judged
-    by the stratified-bootstrap interval of the difference (module docstring)."""
-    if statistic not in ("IQM", "spread"):
-        raise StatsError(f"statistic must be 'IQM' or 'spread', got {statistic!r}")
+    """The claim "x's `statistic` (IQM, mean or spread) is `direction` than y's [by more than `threshold`]",
+    judged by the stratified-bootstrap interval of the difference (module docstring). The arms' own estimates
+    are their IQMs (means for "mean")."""
+    if statistic not in STATISTICS:
+        raise StatsError(f"statistic must be one of {sorted(STATISTICS)}, got {statistic!r}")
     if direction not in DIRECTIONS:
         raise StatsError(f"direction must be one of {DIRECTIONS}, got {direction!r}")
     x, y = check_arm(x, x_name), check_arm(y, y_name)
-    function = iqm_difference if statistic == "IQM" else spread_difference
-    difference = stratified_bootstrap(function, x, y, seed, resamples)
+    difference = stratified_bootstrap(STATISTICS[statistic], x, y, seed, resamples)
     probability = None if statistic == "spread" else stratified_bootstrap(
         probability_of_improvement, x, y, seed + 1, resamples)
     judged = verdict(difference[1], difference[2], direction, threshold)
     needed = None
-    if judged == "not resolved" and statistic == "IQM":
+    if judged == "not resolved" and statistic != "spread":
         needed = seeds_to_resolve(difference[0] - threshold, within_stratum_std(x, y), max(len(x), len(y)))
     return Comparison(
         metric=metric, x_name=x_name, y_name=y_name, direction=direction,
-        x_iqm=_one_arm_iqm(x, seed + 2, resamples), y_iqm=_one_arm_iqm(y, seed + 3, resamples),
+        x_estimate=_one_arm(x, statistic, seed + 2, resamples), y_estimate=_one_arm(y, statistic, seed + 3, resamples),
         difference=difference, probability=probability, verdict=judged,
         runs=(len(pooled(x)), len(pooled(y))), strata=max(len(x), len(y)), seeds_needed=needed,
         statistic=statistic, threshold=threshold,

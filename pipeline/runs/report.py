@@ -11,6 +11,7 @@ from pipeline.reporting import ablation, claims, figures
 from pipeline.reporting.inputs import read_evaluation, read_stage_csv, read_stage_json
 from pipeline.reporting.readme import ReportData, render_readme
 from pipeline.reporting.timing import timing_summary
+from pipeline.teacher.schedules import KLAdaptiveLR
 
 
 @dataclass(frozen=True)
@@ -66,11 +67,13 @@ def run(params: Params, inputs: ReportInputs, outputs: ReportOutputs) -> Path:
         "comparison": figures.teacher_vs_student(evaluation, outputs.figures / "teacher_vs_student.png"),
         "ablation_curves": figures.ablation_curves(curves, outputs.figures / "ablation_curves.png"),
         "ablation_bars": figures.ablation_bars(summary, outputs.figures / "ablation_bars.png"),
+        "adaptive_rate": figures.adaptive_rate_curves(
+            ablation.optimizer_curves(runs), params.teacher.ppo.target_kl, KLAdaptiveLR.min_lr,
+            outputs.figures / "adaptive_rate.png"),
     }
     links = {name: path.relative_to(base).as_posix() if path.is_relative_to(base) else path.as_posix()
              for name, path in figure_paths.items()}
-    verdicts = [claims.adaptive_beats_fixed(runs), claims.entropy_gives_robust_gaits(runs),
-                claims.student_near_teacher(evaluation)]
+    verdicts = claims.all_verdicts(params, runs, evaluation)
     data = ReportData(params, teacher_metrics, student_metrics, rollouts, evaluation, evaluation_run, runs, summary,
                       verdicts, inputs.terrain_previews, links)
     atomic_write_text(outputs.readme, render_readme(data, base))
