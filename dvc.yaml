@@ -391,6 +391,8 @@ stages:
       - ablate.total_timesteps
       - ablate.eval_episodes
       - ablate.eval_seed
+      - ablate.learning_rate
+      - ablate.success_min_distance_m
     outs:
       - data/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed}
       - reports/timing/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed}.json:

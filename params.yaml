@@ -57,3 +57,9 @@ ablate:
   eval_episodes: 8
   # Every variant is evaluated on the same episodes (level k: eval_seed + k).
   eval_seed: 40000
+  # Both schedules start from the seed document's rate, so that only the schedule differs.
+  learning_rate: 0.0005
+  # Success in the ablation's evaluation: no fall and at least this far forward (m); standing still fails.
+  success_min_distance_m: 5.0
+  bootstrap_seed: 0
+  bootstrap_resamples: 2000
