@@ -133,7 +133,8 @@ def runs_frame(adaptive_peak: float, fixed_peak: float, seeds: int = 5) -> pd.Da
                              "hardest_level_distance": 3.0 + (schedule == "adaptive") * 10 + rng.normal(0, 0.5),
                              "mean_success": 0.5 + 0.4 * (ent_coef > 0) + rng.normal(0, 0.02),
                              "hardest_level_success": 0.4 + 0.4 * (ent_coef > 0) + rng.normal(0, 0.02),
-                             "value_l2_error": 0.1 if (schedule, ent_coef) == ("adaptive", 0.01) else 0.5 + rng.normal(0, 0.01),
+                             "value_l2_error": (0.1 if (schedule, ent_coef) == ("adaptive", 0.01)
+                                                else 0.5 + rng.normal(0, 0.01)),
                              "success_min_distance_m": 5.0})
     return pd.DataFrame(rows)
 

@@ -9,7 +9,6 @@ import pytest
 
 from pipeline.params import LEVEL_NAMES, validate_params
 from pipeline.reporting.ablation import AblationError, load_runs, summarize_runs
-from pipeline.reporting.claims import compare, student_near_teacher
 from pipeline.reporting.inputs import ReportInputError
 from pipeline.runs.report import ReportInputs, ReportOutputs
 from pipeline.runs.report import run as build_report
@@ -99,14 +98,20 @@ def test_report_renders_tables_figures_and_verdicts(stage_outputs):
     for heading in ("## What was run", "## Terrains", "## Teacher training", "## Teacher and student per level",
                     "## Student training", "## Ablation", "## The seed document's claims", "## Recordings"):
         assert heading in readme, heading
-    assert "adaptive learning rate reaches a higher peak reward than a fixed one: **holds**" in readme
-    assert "more robust gaits than c2 = 0: **holds**" in readme
+    # adaptive runs return twice as much; their spread and hardest-level distance equal the fixed runs'
+    assert "| peak training return (IQM) | adaptive > fixed |" in readme
+    assert "especially on the hardest level: **not resolved**" in readme
+    assert "gives more robust gaits (success: no fall and at least 5 m forward): **holds**" in readme
+    assert "before success needed a distance" in readme  # these summaries have no success distance
+    assert "baseline (fixed rate, c2 = 0): **not resolved**" in readme and "rerun the ablation" in readme
+    assert "points below the teacher's, over the levels): **holds**" in readme
+    assert "## The adaptive learning rate" in readme and "Final learning rates: adaptive-ent0.0-seed0 0.0003" in readme
     assert "kept the candidate after 32 steps, the best of 3" in readme
-    assert "fall rate at most 5 points higher): **holds**" in readme
     assert "| 0 % (0–49) |" in readme  # no fall in 4 episodes: the 95 % Wilson interval reaches 49 %
     assert "one fall is 25 points" in readme
     assert "![flat](terrain/flat.png)" in readme
-    for figure in ("teacher_training", "student_training", "teacher_vs_student", "ablation_curves", "ablation_bars"):
+    for figure in ("teacher_training", "student_training", "teacher_vs_student", "ablation_curves", "ablation_bars",
+                   "adaptive_rate"):
         path = outputs.figures / f"{figure}.png"
         assert path.stat().st_size > 1000 and f"figures/{figure}.png" in readme
     summary = pd.read_csv(outputs.ablation_tables / "summary.csv")
@@ -176,17 +181,12 @@ def test_summarize_runs_gives_mean_and_spread_over_seeds(stage_outputs):
     assert row.mean_success_min == pytest.approx(0.25) and row.mean_success_max == pytest.approx(0.26)
 
 
-def test_compare_needs_a_difference_beyond_twice_the_standard_error():
-    assert compare([10, 11, 12], [1, 2, 3])[0] == "holds"
-    assert compare([1, 2, 3], [10, 11, 12])[0] == "does not hold"
-    assert compare([1, 5, 9], [2, 6, 8])[0] == "not resolved"
-    assert compare([2.0], [1.0])[0] == "holds"  # one run each: the sign decides
-
-
-def test_student_claim_fails_on_any_level_that_misses_the_bar():
-    assert student_near_teacher(evaluation(19.0, 0.0)).verdict == "holds"
-    assert student_near_teacher(evaluation(17.0, 0.0)).verdict == "does not hold"  # distance ratio 0.85
-    assert student_near_teacher(evaluation(19.0, 0.125)).verdict == "does not hold"  # falls +12.5 points
+def test_report_claims_are_the_same_bytes_under_the_bootstrap_seed(stage_outputs):
+    inputs, outputs = stage_outputs
+    first = build_report(validate_params({}), inputs, outputs).read_text()
+    assert build_report(validate_params({}), inputs, outputs).read_text() == first
+    other = build_report(validate_params({"ablate": {"bootstrap_seed": 1}}), inputs, outputs).read_text()
+    assert other != first and "seed `ablate.bootstrap_seed` = 1" in other
 
 
 def test_markdown_table_checks_its_shape():
@@ -200,6 +200,9 @@ def test_variant_params_replace_schedule_entropy_seed_and_budget():
     variant = variant_params(params, "adaptive", 0.0, 5)
     assert variant.teacher.ppo.schedule == "adaptive" and variant.teacher.ppo.ent_coef == 0.0
     assert variant.teacher.seed == 5 and variant.teacher.total_timesteps == 1234
+    assert variant.teacher.ppo.learning_rate == 5e-4  # ablate.learning_rate: both schedules start there
+    fixed = variant_params(validate_params({"teacher": {"ppo": {"learning_rate": 3e-4}}}), "fixed", 0.0, 5)
+    assert fixed.teacher.ppo.learning_rate == 5e-4
 
 
 def test_variant_params_reject_an_unknown_schedule():

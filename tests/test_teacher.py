@@ -47,7 +47,18 @@ def test_gaussian_kl_matches_torch():
     reference = torch.distributions.kl_divergence(
         torch.distributions.Normal(old_mean, old_std), torch.distributions.Normal(mean, std)
     ).sum(-1).mean()
-    assert float(gaussian_kl(old_mean, old_std, mean, std)) == pytest.approx(float(reference), rel=1e-5)
+    # rsl_rl's log(sigma / sigma_old + 1e-5): off the exact KL by at most 1e-5 / min ratio per dimension
+    assert float(gaussian_kl(old_mean, old_std, mean, std)) == pytest.approx(float(reference), abs=12 * 1e-5 / 0.1)
+
+
+def test_gaussian_kl_of_equal_policies_is_rsl_rls_positive_epsilon():
+    """On the first minibatch the two policies are equal: rsl_rl measures ~1e-5 per dimension (> 0), so its rule
+    raises the rate there (the exact KL, 0, would leave it)."""
+    mean, std = torch.zeros(8, 12), torch.full((8, 12), 0.37)
+    kl = float(gaussian_kl(mean, std, mean, std))
+    assert kl == pytest.approx(12 * 1e-5, rel=1e-3)
+    schedule = KLAdaptiveLR(lr=5e-4, target_kl=0.01)
+    assert schedule.update(kl) == pytest.approx(7.5e-4)
 
 
 def test_linear_schedule():
@@ -157,8 +168,11 @@ def test_a_second_training_into_the_same_folders_is_refused(tiny_terrain: Path, 
 def test_adaptive_schedule_moves_the_optimizer_rate(tiny_terrain: Path, tmp_path: Path):
     params = validate_params(TINY_TEACHER)
     train_teacher(params, tiny_terrain, _outputs(tmp_path), show_progress=False)
-    rates = {row["learning_rate"] for row in read_log(tmp_path / "training.csv")}
+    rows = read_log(tmp_path / "training.csv")
+    rates = {row["learning_rate"] for row in rows}
     assert len(rates) > 1 or rates != {5e-4}
+    # the KL the rule saw, per update: the mean over its minibatches and the last one
+    assert all(math.isfinite(row["adaptive_kl"]) and row["adaptive_kl_last"] > 0 for row in rows)
 
 
 def test_a_checkpoint_state_that_is_a_folder_is_refused(tmp_path: Path):

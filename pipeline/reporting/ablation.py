@@ -106,7 +106,7 @@ def optimizer_curves(runs: pd.DataFrame, schedule: str = "adaptive") -> dict[str
     curves = {}
     for _, run in runs[runs.schedule == schedule].iterrows():
         log = pd.DataFrame(read_log(Path(run["folder"]) / "training.csv"))
-        for column in ("adaptive_kl", "adaptive_kl_last"):
+        for column in ("learning_rate", "adaptive_kl", "adaptive_kl_last", "approx_kl"):
             if column not in log:
                 log[column] = np.nan
         curves[run["variant"]] = log[["timesteps", "learning_rate", "adaptive_kl", "adaptive_kl_last", "approx_kl"]]

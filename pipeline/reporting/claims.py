@@ -161,7 +161,8 @@ def student_near_teacher(evaluation: dict, bootstrap: _Bootstrap) -> Verdict:
     bar = []
     for level in LEVEL_NAMES:
         ratio = rows[level]["distance_ratio"]
-        bar.append(f"{level} {'n/a' if ratio is None else f'{ratio:.2f}'}{'' if meets_bar(rows[level]) else ' (misses the bar)'}")
+        text = "n/a" if ratio is None else f"{ratio:.2f}"
+        bar.append(f"{level} {text}{'' if meets_bar(rows[level]) else ' (misses the bar)'}")
     evidence = (f"Success rebuilt per episode from the evaluate stage's rates and episode counts (margin "
                 f"{-STUDENT_BAR_FALL_RATE_GAP:+.2f}). Distance ratio of the means "
                 f"(per-episode distances are not stored by the evaluate stage, so no interval; the student bar "

@@ -14,7 +14,7 @@ import pandas as pd
 from pipeline.evaluation.comparison import compare_with_teacher
 from pipeline.params import LEVEL_NAMES, Params
 from pipeline.reporting import claims
-from pipeline.reporting.stats import one_fall_in_points, rate_with_interval
+from pipeline.reporting.stats import FEW_RUNS, one_fall_in_points, rate_with_interval
 from pipeline.reporting.tables import fmt, markdown_table, percent
 
 PACKAGES = ("mujoco", "torch", "stable-baselines3", "gymnasium", "numpy", "dvc", "rerun-sdk", "pydantic", "pandas")
@@ -240,9 +240,11 @@ def _claims_section(params: Params, verdicts: list[claims.Verdict]) -> str:
              "excludes 0 (the margin, for \"nearly as good\") in the claimed direction, is **contradicted** when it "
              "excludes it the other way, and is otherwise **not resolved**; a claim holds when all its comparisons "
              "hold and is contradicted when one is. \"Needed\": runs per cell (episodes per level for the student) "
-             "that would resolve the observed difference (in whichever direction it points), n = 2 (1.96 + 0.84)² s² / d² per arm over the cells, "
-             "with d the observed difference and s the within-cell standard deviation of the runs (a two-sided "
-             "test at 5 % with power 0.8).", ""]
+             "that would resolve the observed difference (in whichever direction it points), "
+             "n = 2 (1.96 + 0.84)² s² / d² per arm over the cells, with d the observed difference and s the "
+             "within-cell standard deviation of the runs (a two-sided test at 5 % with power 0.8). With fewer "
+             f"than {FEW_RUNS} runs in a cell the bootstrap has too few distinct resamples and its interval is too "
+             "narrow: such verdicts are marked.", ""]
     headers = ["comparison", "claimed", "x: estimate [95 %]", "y: estimate [95 %]", "difference [95 %]",
                "P(X > Y) [95 %]", "verdict", "needed"]
     for verdict in verdicts:
@@ -256,7 +258,9 @@ def _claims_section(params: Params, verdicts: list[claims.Verdict]) -> str:
                     + (f" {c.threshold:+g}" if c.threshold else ""),
                     f"{c.x_name} {_triple(c.x_estimate, digits)}", f"{c.y_name} {_triple(c.y_estimate, digits)}",
                     _triple(c.difference, digits), "" if c.probability is None else _triple(c.probability, 2),
-                    c.verdict, "" if c.seeds_needed is None else f"{c.seeds_needed} {verdict.unit}",
+                    c.verdict + (f" ({c.fewest_runs} runs in a cell: interval too narrow)"
+                                 if c.fewest_runs < FEW_RUNS else ""),
+                    "" if c.seeds_needed is None else f"{c.seeds_needed} {verdict.unit}",
                 ])
             lines += [markdown_table(headers, rows, "l" * 8), ""]
         lines += [verdict.evidence, ""]

@@ -21,6 +21,9 @@ Verdict of a claim "x is greater (less) than y [by more than -margin]": **holds*
 of the difference lies on the claimed side of the threshold (0, or -margin for a "nearly as good" claim),
 **contradicted** when it lies wholly on the other side, otherwise **not resolved**.
 
+With few runs a stratum the bootstrap has few distinct resamples (3 for 2 runs) and its percentile interval is
+too narrow; `FEW_RUNS` is the count below which the report says so beside the interval.
+
 Seeds needed (`seeds_to_resolve`): the normal-approximation sample size of a two-sided test at level 0.05 with
 power 0.8 for the observed difference d and the within-stratum standard deviation s of the runs (pooled over
 both arms): n_arm = 2 (z_0.975 + z_0.8)^2 s^2 / d^2 runs per arm, i.e. ceil(n_arm / strata) seeds per
@@ -41,6 +44,8 @@ Z_95 = 1.959963984540054
 """Two-sided 95 % normal quantile."""
 Z_POWER_80 = 0.8416212335729143
 """One-sided 80 % normal quantile (power 0.8)."""
+FEW_RUNS = 5
+"""Below this many runs in a stratum the report marks the interval as too narrow to trust."""
 VERDICTS = ("holds", "contradicted", "not resolved")
 DIRECTIONS = ("greater", "less")
 
@@ -65,49 +70,57 @@ def check_arm(arm: Arm, name: str = "arm") -> dict[object, np.ndarray]:
     return {stratum: _scores(values, f"{name}, stratum {stratum!r}") for stratum, values in arm.items()}
 
 
+def _iqm(array: np.ndarray) -> np.ndarray:
+    """IQM along the last axis (one value per bootstrap resample when `array` is (resamples, n))."""
+    array = np.sort(array, axis=-1)
+    cut = int(0.25 * array.shape[-1])
+    return array[..., cut: array.shape[-1] - cut].mean(axis=-1)
+
+
 def iqm(values) -> float:
     """Interquartile mean: the mean after cutting floor(n / 4) scores at each end."""
-    array = np.sort(_scores(values, "iqm"))
-    cut = int(0.25 * array.size)
-    return float(array[cut: array.size - cut].mean())
+    return float(_iqm(_scores(values, "iqm")))
 
 
 def pooled(arm: Arm) -> np.ndarray:
-    return np.concatenate(list(arm.values()))
+    """Every stratum's scores side by side (along the last axis)."""
+    return np.concatenate(list(arm.values()), axis=-1)
 
 
-def iqm_difference(x: Arm, y: Arm) -> float:
+# The statistics below take arms whose strata hold 1-D arrays (the data) or (resamples, n) arrays (every
+# bootstrap resample at once) and work along the last axis.
+
+def iqm_difference(x: Arm, y: Arm):
     """IQM of x's pooled scores minus IQM of y's."""
-    return iqm(pooled(x)) - iqm(pooled(y))
+    return _iqm(pooled(x)) - _iqm(pooled(y))
 
 
-def _pair_probability(a: np.ndarray, b: np.ndarray) -> float:
-    greater = (a[:, None] > b[None, :]).mean()
-    ties = (a[:, None] == b[None, :]).mean()
-    return float(greater + 0.5 * ties)
+def mean_difference(x: Arm, y: Arm):
+    """Mean of x's pooled scores minus y's (for 0/1 scores such as per-episode success, where the IQM of a
+    rate above 75 % is 1)."""
+    return pooled(x).mean(axis=-1) - pooled(y).mean(axis=-1)
 
 
-def probability_of_improvement(x: Arm, y: Arm) -> float:
+def _pair_probability(a: np.ndarray, b: np.ndarray):
+    a, b = a[..., :, None], b[..., None, :]
+    return (a > b).mean(axis=(-2, -1)) + 0.5 * (a == b).mean(axis=(-2, -1))
+
+
+def probability_of_improvement(x: Arm, y: Arm):
     """P(X > Y) + P(X = Y) / 2 per shared stratum, averaged over the shared strata."""
     shared = [stratum for stratum in x if stratum in y]
     if not shared:
         raise StatsError(f"probability of improvement: the arms share no stratum ({list(x)} vs {list(y)})")
-    return float(np.mean([_pair_probability(np.asarray(x[s]), np.asarray(y[s])) for s in shared]))
+    return np.mean([_pair_probability(np.asarray(x[s], float), np.asarray(y[s], float)) for s in shared], axis=0)
 
 
-def mean_difference(x: Arm, y: Arm) -> float:
-    """Mean of x's pooled scores minus y's (for 0/1 scores such as per-episode success, where the IQM of a
-    rate above 75 % is 1)."""
-    return float(pooled(x).mean() - pooled(y).mean())
-
-
-def spread(arm: Arm) -> float:
+def spread(arm: Arm):
     """Mean over strata of the standard deviation (ddof 1) of the runs in each; NaN if no stratum has 2 runs."""
-    stds = [float(np.std(values, ddof=1)) for values in arm.values() if len(values) > 1]
-    return float(np.mean(stds)) if stds else math.nan
+    stds = [np.std(values, axis=-1, ddof=1) for values in arm.values() if np.shape(values)[-1] > 1]
+    return np.mean(stds, axis=0) if stds else math.nan
 
 
-def spread_difference(x: Arm, y: Arm) -> float:
+def spread_difference(x: Arm, y: Arm):
     return spread(x) - spread(y)
 
 
@@ -122,8 +135,9 @@ def within_stratum_std(*arms: Arm) -> float:
     return math.sqrt(residuals / dof) if dof > 0 else math.nan
 
 
-def _resample(arm: dict[object, np.ndarray], rng: np.random.Generator) -> dict[object, np.ndarray]:
-    return {stratum: values[rng.integers(0, len(values), len(values))] for stratum, values in arm.items()}
+def _resample(arm: dict[object, np.ndarray], resamples: int, rng: np.random.Generator) -> dict[object, np.ndarray]:
+    """Every resample at once: stratum -> (resamples, n) scores drawn with replacement from its n runs."""
+    return {stratum: values[rng.integers(0, len(values), (resamples, len(values)))] for stratum, values in arm.items()}
 
 
 def stratified_bootstrap(
@@ -132,7 +146,8 @@ def stratified_bootstrap(
 ) -> tuple[float, float, float]:
     """(point estimate, low, high): `statistic(x, y)` and its percentile interval over `resamples` stratified
     bootstrap resamples, drawn from `numpy.random.default_rng(seed)` (the same seed gives the same interval).
-    Resamples whose statistic is NaN (a spread with one run left in every stratum) are left out."""
+    `statistic` works along the last axis (it gets every resample at once). Resamples whose statistic is NaN
+    (a spread with one run left in every stratum) are left out."""
     if resamples < 1:
         raise StatsError(f"resamples must be positive, got {resamples}")
     if not 0.0 < confidence < 1.0:
@@ -140,7 +155,8 @@ def stratified_bootstrap(
     x, y = check_arm(x, "x"), check_arm(y, "y")
     point = float(statistic(x, y))
     rng = np.random.default_rng(seed)
-    samples = np.array([statistic(_resample(x, rng), _resample(y, rng)) for _ in range(resamples)], float)
+    samples = np.broadcast_to(np.asarray(statistic(_resample(x, resamples, rng), _resample(y, resamples, rng)),
+                                         float), (resamples,))
     samples = samples[np.isfinite(samples)]
     if samples.size == 0:
         return point, math.nan, math.nan
@@ -197,6 +213,8 @@ class Comparison:
     strata: int
     seeds_needed: int | None
     """Runs per stratum that would resolve the observed difference (None when it is resolved or unknowable)."""
+    fewest_runs: int = 0
+    """The fewest runs in any stratum of either arm (below `FEW_RUNS`, the interval is too narrow)."""
     statistic: str = "IQM"
     """`IQM`, `mean` or `spread`: what is compared."""
     threshold: float = 0.0
@@ -208,7 +226,7 @@ STATISTICS = {"IQM": iqm_difference, "mean": mean_difference, "spread": spread_d
 
 
 def _one_arm(arm: dict, statistic: str, seed: int, resamples: int) -> tuple[float, float, float]:
-    location = {"IQM": lambda a: iqm(pooled(a)), "mean": lambda a: float(pooled(a).mean()), "spread": spread}
+    location = {"IQM": lambda a: _iqm(pooled(a)), "mean": lambda a: pooled(a).mean(axis=-1), "spread": spread}
     return stratified_bootstrap(lambda a, _: location[statistic](a), arm, arm, seed, resamples)
 
 
@@ -236,7 +254,8 @@ def compare_arms(
         x_estimate=_one_arm(x, statistic, seed + 2, resamples), y_estimate=_one_arm(y, statistic, seed + 3, resamples),
         difference=difference, probability=probability, verdict=judged,
         runs=(len(pooled(x)), len(pooled(y))), strata=max(len(x), len(y)), seeds_needed=needed,
-        statistic=statistic, threshold=threshold,
+        fewest_runs=min(len(values) for values in (*x.values(), *y.values())), statistic=statistic,
+        threshold=threshold,
     )
 
 
