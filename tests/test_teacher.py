@@ -56,7 +56,7 @@ def test_gaussian_kl_of_equal_policies_is_rsl_rls_positive_epsilon():
     raises the rate there (the exact KL, 0, would leave it)."""
     mean, std = torch.zeros(8, 12), torch.full((8, 12), 0.37)
     kl = float(gaussian_kl(mean, std, mean, std))
-    assert kl == pytest.approx(12 * 1e-5, rel=1e-3)
+    assert kl == pytest.approx(12 * 1e-5, rel=1e-2)  # float32
     schedule = KLAdaptiveLR(lr=5e-4, target_kl=0.01)
     assert schedule.update(kl) == pytest.approx(7.5e-4)
 
