@@ -11,9 +11,10 @@ first minibatch of every update, where the two policies are still equal, measure
 The KL is measured against the rollout policy, so it is the distance already travelled in this update: once it
 passes 2 x target, lowering the rate cannot bring it back and every remaining minibatch cuts the rate again
 (a ratchet). With this project's rollouts (64 robots x 32 steps, 4 minibatches of 512 samples, 4 epochs) one
-Adam step at 3e-4 moves a trained teacher's policy by KL 0.008, the KL passes 0.02 by the third of the 16
-minibatches and stays there, and the rate ends the update 1.5^13 lower; it recovers x 1.5 per minibatch in the
-next update while the KL is below target / 2. The logged end-of-update rate therefore sits at 1e-5 to 1e-4
+Adam step at 3e-4 moves a trained teacher's policy by KL 0.008 and, at that rate, the KL passes 0.02 by the
+third of the 16 minibatches and stays there: 14 of the 16 would cut the rate. The rule therefore ends most
+updates far below where it started them, and climbs back x 1.5 per minibatch in the next update while the KL
+is below target / 2. The logged end-of-update rate therefore sits at 1e-5 to 1e-4
 (a KL of 0.02 at the end of an update needs ~1e-4). rsl_rl's minibatches are ~50 x larger.
 """
 
