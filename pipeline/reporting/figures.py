@@ -13,6 +13,8 @@ from pipeline.files import atomic_path  # noqa: E402
 from pipeline.params import LEVEL_NAMES  # noqa: E402
 
 POLICY_COLORS = {"teacher": "#1f77b4", "student": "#ff7f0e"}
+SMOOTHING_UPDATES = 20
+"""Updates in the rolling median of the learning-rate and KL curves."""
 
 
 def _save(figure: plt.Figure, path: Path) -> Path:
@@ -129,17 +131,23 @@ def ablation_bars(summary: pd.DataFrame, path: Path) -> Path:
 def adaptive_rate_curves(curves: dict[str, pd.DataFrame], target_kl: float, floor: float, path: Path) -> Path:
     """Every adaptive run's learning rate at the end of each update (log scale, the rule's floor dashed) and
     the KL the rule saw, the update's mean and its last minibatch (log scale; 2 x target and target / 2, the
-    rule's thresholds, dashed). Logs without the rule's KL show SB3's approx_kl instead."""
+    rule's thresholds, dashed); each per update (faint) and as a rolling median. Logs without the rule's KL
+    show SB3's approx_kl instead."""
     figure, (rate_axis, kl_axis) = plt.subplots(1, 2, figsize=(12, 4.2), sharex=True)
     for index, (name, log) in enumerate(sorted(curves.items())):
         color = plt.cm.tab10(index % 10)
         steps = log["timesteps"] / 1e6
-        rate_axis.plot(steps, log["learning_rate"], lw=0.8, color=color, label=name)
+        def draw(axis, values, label, **style):  # faint per update, bold as a 20-update rolling median
+            axis.plot(steps, values, lw=0.5, alpha=0.25, color=color, **style)
+            axis.plot(steps, values.rolling(SMOOTHING_UPDATES, min_periods=1).median(), lw=1.2, color=color,
+                      label=label, **style)
+
+        draw(rate_axis, log["learning_rate"], name)
         if log["adaptive_kl"].notna().any():
-            kl_axis.plot(steps, log["adaptive_kl"], lw=0.8, color=color, label=f"{name} mean")
-            kl_axis.plot(steps, log["adaptive_kl_last"], lw=0.5, ls=":", color=color, label=f"{name} last minibatch")
+            draw(kl_axis, log["adaptive_kl"], f"{name} mean")
+            draw(kl_axis, log["adaptive_kl_last"], f"{name} last minibatch", ls=":")
         else:
-            kl_axis.plot(steps, log["approx_kl"], lw=0.8, color=color, label=f"{name} (SB3 approx_kl)")
+            draw(kl_axis, log["approx_kl"], f"{name} (SB3 approx_kl)")
     rate_axis.axhline(floor, ls="--", color="grey", lw=1)
     for value in (2 * target_kl, target_kl / 2):
         kl_axis.axhline(value, ls="--", color="grey", lw=1)
