@@ -353,6 +353,8 @@ stages:
       - pipeline/errors.py
       - pipeline/evaluation/__init__.py
       - pipeline/evaluation/episodes.py
+      - pipeline/evaluation/metrics.py
+      - pipeline/evaluation/trace.py
       - pipeline/files.py
       - pipeline/hashing.py
       - pipeline/loading.py
@@ -377,6 +379,7 @@ stages:
       - pipeline/teacher/ppo.py
       - pipeline/teacher/schedules.py
       - pipeline/teacher/train.py
+      - pipeline/teacher/value_error.py
       - pipeline/teacher/variants.py
       - pipeline/terrain/__init__.py
       - pipeline/terrain/generate.py
@@ -391,6 +394,8 @@ stages:
       - ablate.total_timesteps
       - ablate.eval_episodes
       - ablate.eval_seed
+      - ablate.learning_rate
+      - ablate.success_min_distance_m
     outs:
       - data/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed}:
           cache: false

@@ -13,6 +13,8 @@ from pipeline.files import atomic_path  # noqa: E402
 from pipeline.params import LEVEL_NAMES  # noqa: E402
 
 POLICY_COLORS = {"teacher": "#1f77b4", "student": "#ff7f0e"}
+SMOOTHING_UPDATES = 20
+"""Updates in the rolling median of the learning-rate and KL curves."""
 
 
 def _save(figure: plt.Figure, path: Path) -> Path:
@@ -123,4 +125,36 @@ def ablation_bars(summary: pd.DataFrame, path: Path) -> Path:
         axis.set_xticks(x, labels, fontsize=8)
         axis.set_title(title)
         axis.grid(axis="y", alpha=0.3)
+    return _save(figure, path)
+
+
+def adaptive_rate_curves(curves: dict[str, pd.DataFrame], target_kl: float, floor: float, path: Path) -> Path:
+    """Every adaptive run's learning rate at the end of each update (log scale, the rule's floor dashed) and
+    the KL the rule saw, the update's mean and its last minibatch (log scale; 2 x target and target / 2, the
+    rule's thresholds, dashed); each per update (faint) and as a rolling median. Logs without the rule's KL
+    show SB3's approx_kl instead."""
+    figure, (rate_axis, kl_axis) = plt.subplots(1, 2, figsize=(12, 4.2), sharex=True)
+    for index, (name, log) in enumerate(sorted(curves.items())):
+        color = plt.cm.tab10(index % 10)
+        steps = log["timesteps"] / 1e6
+        def draw(axis, values, label, **style):  # faint per update, bold as a 20-update rolling median
+            axis.plot(steps, values, lw=0.5, alpha=0.25, color=color, **style)
+            axis.plot(steps, values.rolling(SMOOTHING_UPDATES, min_periods=1).median(), lw=1.2, color=color,
+                      label=label, **style)
+
+        draw(rate_axis, log["learning_rate"], name)
+        if log["adaptive_kl"].notna().any():
+            draw(kl_axis, log["adaptive_kl"], f"{name} mean")
+            draw(kl_axis, log["adaptive_kl_last"], f"{name} last minibatch", ls=":")
+        else:
+            draw(kl_axis, log["approx_kl"], f"{name} (SB3 approx_kl)")
+    rate_axis.axhline(floor, ls="--", color="grey", lw=1)
+    for value in (2 * target_kl, target_kl / 2):
+        kl_axis.axhline(value, ls="--", color="grey", lw=1)
+    rate_axis.set(yscale="log", title="learning rate after each update", xlabel="environment steps (millions)")
+    kl_axis.set(yscale="log", title="KL(rollout policy || current policy)", xlabel="environment steps (millions)")
+    for axis in (rate_axis, kl_axis):
+        axis.grid(alpha=0.3)
+    rate_axis.legend(fontsize=7)
+    kl_axis.legend(fontsize=6, ncol=2)
     return _save(figure, path)
