@@ -17,7 +17,7 @@ app = typer.Typer(
     name="quadrl",
     help="Teacher-student RL for Unitree Go2 locomotion in MuJoCo. Each stage command is one DVC stage.",
     no_args_is_help=True,
-    add_completion=False,
+    add_completion=True,
     pretty_exceptions_enable=False,
 )
 app.command(help="Generate the curriculum terrains (stage `terrain`).")(terrain)

@@ -1,13 +1,44 @@
 """The `quadrl` command line: help texts, the params tool, the terrain stage, error exits."""
 
+import json
+import subprocess
+import sys
 from pathlib import Path
 
+import pytest
 import yaml
 from typer.testing import CliRunner
 
 from stages.cli import app
 
 runner = CliRunner()
+REPO_ROOT = Path(__file__).resolve().parents[1]
+HEAVY = ("torch", "stable_baselines3", "mujoco", "gymnasium", "rerun", "matplotlib", "pandas")
+"""What a command loads only when it runs, never at `quadrl --help` or shell completion."""
+EAGER = {"stages.ablate": "imports pipeline.runs.ablate at module level",
+         "stages.record": "imports pipeline.runs.record and pipeline.runs.evaluate at module level"}
+"""Stage modules that still load the simulation at import; `stages.cli` loads them all, so it does too.
+strict xfail: the test fails as soon as one is fixed, to take it off this list."""
+STAGE_MODULES = sorted(f"stages.{path.stem}" for path in (REPO_ROOT / "stages").glob("*.py") if path.stem != "__init__")
+
+
+def _heavy_modules_loaded_by(module: str) -> list[str]:
+    code = f"import json, sys, {module}; print(json.dumps([m for m in {HEAVY!r} if m in sys.modules]))"
+    result = subprocess.run([sys.executable, "-c", code], cwd=REPO_ROOT, capture_output=True, text=True, check=True)
+    return json.loads(result.stdout)
+
+
+@pytest.mark.parametrize("module", [
+    pytest.param(m, marks=pytest.mark.xfail(strict=True, reason=EAGER.get(m, f"loads {', '.join(sorted(EAGER))}")))
+    if m in EAGER or m == "stages.cli" and EAGER else m for m in STAGE_MODULES])
+def test_importing_a_command_loads_no_torch(module: str):
+    """`quadrl --help` imports every command module: each imports its `pipeline.runs` module inside the command."""
+    assert _heavy_modules_loaded_by(module) == []
+
+
+def test_shell_completion_is_on():
+    result = runner.invoke(app, ["--help"])
+    assert "--install-completion" in result.output and "--show-completion" in result.output
 
 
 def test_top_level_help_lists_stages():
