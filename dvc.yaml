@@ -94,13 +94,10 @@ stages:
       - data/teacher
       - reports/timing/teacher.json:
           cache: false
-    metrics:
       - reports/teacher/metrics.json:
           cache: false
-    plots:
       - reports/teacher/training.csv:
           cache: false
-          x: timesteps
   rollouts:
     cmd: quadrl rollouts --params params.yaml --teacher data/teacher --terrain data/terrain --out data/rollouts --timing reports/timing/rollouts.json
     deps:
@@ -237,16 +234,12 @@ stages:
       - data/student
       - reports/timing/student.json:
           cache: false
-    metrics:
       - reports/student/metrics.json:
           cache: false
-    plots:
       - reports/student/training.csv:
           cache: false
-          x: epoch
       - reports/student/finetune.csv:
           cache: false
-          x: timesteps
 
   evaluate:
     cmd: quadrl evaluate --params params.yaml --teacher data/teacher --student data/student --terrain data/terrain --metrics reports/metrics.json --table reports/evaluation --recordings data/recordings/evaluation --timing reports/timing/evaluate.json
@@ -322,7 +315,6 @@ stages:
           cache: false
       - reports/timing/evaluate.json:
           cache: false
-    metrics:
       - reports/metrics.json:
           cache: false
   ablate:
@@ -441,6 +433,7 @@ stages:
       - pipeline/reporting/ablation.py
       - pipeline/reporting/claims.py
       - pipeline/reporting/figures.py
+      - pipeline/reporting/headline.py
       - pipeline/reporting/inputs.py
       - pipeline/reporting/readme.py
       - pipeline/reporting/stats.py
@@ -483,12 +476,23 @@ stages:
           cache: false
       - reports/timing/summary.md:
           cache: false
-    plots:
       - reports/ablation/curves:
           cache: false
-          x: timesteps
-          y: mean_return
+      - reports/headline.json:
+          cache: false
 
+# `dvc metrics show` and `dvc exp show` list these files in this order: the headline first (per level teacher
+# and student distance and falls, ratio, gap, and the claim verdicts; pipeline/reporting/headline.py), then
+# the teacher's and the student's own stage evaluations (16 episodes each). The evaluate stage's full table
+# (reports/metrics.json: every metric, reward term and foot, about 190 columns) is an ordinary output; show it
+# with `dvc metrics show reports/metrics.json` or compare it with `dvc metrics diff --targets reports/metrics.json`.
+metrics:
+  - reports/headline.json
+  - reports/teacher/metrics.json
+  - reports/student/metrics.json
+
+# `dvc plots show`: every plot names its x and its y (DVC would otherwise plot the last column of the file).
+# Quantities share a plot only where they share a unit and a scale.
 plots:
   - teacher_return:
       title: Teacher mean episode return
@@ -496,27 +500,62 @@ plots:
       y:
         reports/teacher/training.csv: mean_return
   - teacher_speed_and_falls:
-      title: Teacher forward velocity (m/s) and fall rate
+      title: Teacher forward velocity (m/s) and fall rate (share of finished episodes)
       x: timesteps
       y:
         reports/teacher/training.csv: [forward_velocity, fall_rate]
   - teacher_curriculum:
-      title: Teacher curriculum level distribution
+      title: Teacher curriculum, share of robots on each level
       x: timesteps
       y:
         reports/teacher/training.csv: [level_flat, level_gentle_slopes, level_steep_slopes, level_hills_rough]
+  - teacher_update_size:
+      title: Teacher PPO update size, approx KL and clip fraction
+      x: timesteps
+      y:
+        reports/teacher/training.csv: [approx_kl, clip_fraction]
+  - teacher_value_fit:
+      title: Teacher critic, explained variance of the returns
+      x: timesteps
+      y:
+        reports/teacher/training.csv: explained_variance
+  - teacher_learning_rate:
+      title: Teacher learning rate (flat under teacher.ppo.schedule fixed)
+      x: timesteps
+      y:
+        reports/teacher/training.csv: learning_rate
   - student_losses:
-      title: Student action MSE to the teacher (train and held-out streams)
+      title: Student action MSE to the teacher (train and held-out streams), BC then DAgger
       x: epoch
       y:
         reports/student/training.csv: [train_action_mse, validation_action_mse]
-  - student_finetune:
-      title: Student PPO fine-tuning, falls per episode and distance walked (m)
+  - student_finetune_distance:
+      title: Student PPO fine-tuning, distance walked per episode (m)
       x: timesteps
       y:
-        reports/student/finetune.csv: [fall_rate, distance]
-  - teacher_optimization:
-      title: Teacher learning rate, approx KL, explained variance
+        reports/student/finetune.csv: distance
+  - student_finetune_falls:
+      title: Student PPO fine-tuning, falls per finished episode
       x: timesteps
       y:
-        reports/teacher/training.csv: [learning_rate, approx_kl, explained_variance]
+        reports/student/finetune.csv: fall_rate
+  # One line per cell of ablate.schedules x ablate.ent_coefs (params.yaml; the report writes one file per
+  # cell, mean over seeds). DVC reads no folder here, so a new cell needs its line (tests/test_dvc_plots.py).
+  - ablation_return:
+      title: Ablation, mean episode return over seeds per schedule and entropy coefficient
+      x: timesteps
+      y:
+        reports/ablation/curves/fixed-ent0.0.csv: mean_return
+        reports/ablation/curves/fixed-ent0.01.csv: mean_return
+        reports/ablation/curves/adaptive-ent0.0.csv: mean_return
+        reports/ablation/curves/adaptive-ent0.01.csv: mean_return
+  # The adaptive schedule's learning rate in each ablation run (the training logs are DVC outputs: present
+  # after `dvc repro` or `dvc pull`).
+  - ablation_learning_rate:
+      title: Ablation, learning rate of the adaptive schedule (KL rule, floor 1e-5)
+      x: timesteps
+      y:
+        data/ablate/adaptive-ent0.0-seed0/training.csv: learning_rate
+        data/ablate/adaptive-ent0.0-seed1/training.csv: learning_rate
+        data/ablate/adaptive-ent0.01-seed0/training.csv: learning_rate
+        data/ablate/adaptive-ent0.01-seed1/training.csv: learning_rate

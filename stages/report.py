@@ -1,4 +1,5 @@
-"""`quadrl report`: write reports/README.md, its figures and the ablation tables from the stage outputs."""
+"""`quadrl report`: write reports/README.md, its figures, the ablation tables and the headline metrics
+(reports/headline.json) from the stage outputs."""
 
 from pathlib import Path
 from typing import Annotated
@@ -34,7 +35,7 @@ def report(
         timing=reports / "timing",
     )
     outputs = ReportOutputs(readme=reports / "README.md", figures=reports / "figures", ablation_tables=reports / "ablation",
-                            timing_summary=reports / "timing" / "summary.md")
+                            timing_summary=reports / "timing" / "summary.md", headline=reports / "headline.json")
     with reported_errors():
         path = stage.run(loaded, inputs, outputs)
     typer.echo(f"report: {path}")

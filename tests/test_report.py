@@ -90,7 +90,7 @@ def stage_outputs(tmp_path: Path) -> tuple[ReportInputs, ReportOutputs]:
                           reports / "student" / "finetune.csv", reports / "metrics.json", reports / "evaluation" / "run.json", ablation,
                           reports / "timing")
     return inputs, ReportOutputs(reports / "README.md", reports / "figures", reports / "ablation",
-                                 reports / "timing" / "summary.md")
+                                 reports / "timing" / "summary.md", reports / "headline.json")
 
 
 def test_report_renders_tables_figures_and_verdicts(stage_outputs):

@@ -2,12 +2,14 @@
 `reports/README.md`."""
 
 import itertools
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
 from pipeline.files import atomic_write_text, ensure_writable
 from pipeline.params import Params
 from pipeline.reporting import ablation, claims, figures
+from pipeline.reporting.headline import headline_metrics
 from pipeline.reporting.inputs import read_evaluation, read_stage_csv, read_stage_json
 from pipeline.reporting.readme import ReportData, render_readme
 from pipeline.reporting.timing import timing_summary
@@ -38,6 +40,9 @@ class ReportOutputs:
     """runs.csv, summary.csv and curves/<schedule>-ent<c2>.csv (DVC plots)."""
     timing_summary: Path
     """The wall times of every stage, as Markdown."""
+    headline: Path
+    """Per level teacher and student distance and falls, ratio and gap, and the claim verdicts (DVC metrics,
+    the first `dvc metrics show` lists; see pipeline/reporting/headline.py)."""
 
 
 def run(params: Params, inputs: ReportInputs, outputs: ReportOutputs) -> Path:
@@ -56,7 +61,7 @@ def run(params: Params, inputs: ReportInputs, outputs: ReportOutputs) -> Path:
     runs = ablation.load_runs(inputs.ablation, expected)
     summary = ablation.summarize_runs(runs)
     curves = ablation.training_curves(runs)
-    ensure_writable(files=(outputs.readme, outputs.timing_summary), folders=(outputs.figures, outputs.ablation_tables))
+    ensure_writable(files=(outputs.readme, outputs.timing_summary, outputs.headline), folders=(outputs.figures, outputs.ablation_tables))
     _write_ablation_tables(outputs.ablation_tables, runs, summary, curves)
 
     base = outputs.readme.parent
@@ -69,10 +74,12 @@ def run(params: Params, inputs: ReportInputs, outputs: ReportOutputs) -> Path:
     }
     links = {name: path.relative_to(base).as_posix() if path.is_relative_to(base) else path.as_posix()
              for name, path in figure_paths.items()}
-    verdicts = [claims.adaptive_beats_fixed(runs), claims.entropy_gives_robust_gaits(runs),
-                claims.student_near_teacher(evaluation)]
+    verdicts = {"adaptive_lr": claims.adaptive_beats_fixed(runs), "entropy": claims.entropy_gives_robust_gaits(runs),
+                "student_near_teacher": claims.student_near_teacher(evaluation)}
     data = ReportData(params, teacher_metrics, student_metrics, rollouts, evaluation, evaluation_run, runs, summary,
-                      verdicts, inputs.terrain_previews, links)
+                      list(verdicts.values()), inputs.terrain_previews, links)
+    headline = headline_metrics(evaluation, {name: verdict.verdict for name, verdict in verdicts.items()})
+    atomic_write_text(outputs.headline, json.dumps(headline, indent=2) + "\n")
     atomic_write_text(outputs.readme, render_readme(data, base))
     atomic_write_text(outputs.timing_summary, timing_summary(inputs.timing) + "\n")
     return outputs.readme
