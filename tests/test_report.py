@@ -111,6 +111,11 @@ def test_report_renders_tables_figures_and_verdicts(stage_outputs):
         assert path.stat().st_size > 1000 and f"figures/{figure}.png" in readme
     summary = pd.read_csv(outputs.ablation_tables / "summary.csv")
     assert len(summary) == 4 and set(summary.seeds) == {2}
+    headline = json.loads(outputs.headline.read_text())
+    assert headline["claims"] == {"adaptive_lr": "holds", "entropy": "holds", "student_near_teacher": "holds"}
+    assert headline["episodes"] == 4 and list(headline)[2:] == list(LEVEL_NAMES)
+    assert headline["flat"] == {"distance_ratio": 0.95, "fall_rate_gap": 0.0, "teacher_distance": 20.0,
+                                "student_distance": 19.0, "teacher_fall_rate": 0.0, "student_fall_rate": 0.0}
     assert len(list((outputs.ablation_tables / "curves").glob("*.csv"))) == 4
 
 
@@ -239,3 +244,15 @@ def test_wilson_interval_known_values_and_bad_counts():
         wilson_interval(0, 0)
     with pytest.raises(ValueError, match=r"events must lie in \[0, 4\], got 5"):
         wilson_interval(5, 4)
+
+
+def test_headline_metrics_per_level_and_verdicts():
+    from pipeline.reporting.headline import headline_metrics
+
+    results = evaluation(student_distance=15.0, student_falls=0.25)
+    results["teacher"]["hills_rough"] = level_result(0.0, 1 / 64)
+    headline = headline_metrics(results, {"student_near_teacher": "does not hold"})
+    assert headline["claims"] == {"student_near_teacher": "does not hold"}
+    assert headline["flat"]["distance_ratio"] == 0.75 and headline["flat"]["fall_rate_gap"] == 0.25
+    assert headline["hills_rough"]["distance_ratio"] is None  # the teacher did not move
+    assert headline["hills_rough"]["teacher_fall_rate"] == 0.0156 and headline["hills_rough"]["fall_rate_gap"] == 0.2344
