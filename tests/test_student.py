@@ -140,7 +140,7 @@ def tiny_run(tmp_path_factory) -> tuple[Path, object]:
     return root, params
 
 
-def test_tiny_rollouts_and_student_end_to_end(tiny_run):
+def test_tiny_rollouts_and_student_end_to_end(tiny_run, capsys):
     root, params = tiny_run
     data, manifest = load_rollouts(root / "rollouts")
     assert data.proprio.shape == (12, 8, 42) and data.command.shape == (12, 8, 1) and data.privileged.shape[-1] == 86
@@ -148,6 +148,9 @@ def test_tiny_rollouts_and_student_end_to_end(tiny_run):
     outputs = StudentOutputs(root / "student", root / "student.csv", root / "metrics.json", root / "finetune.csv",
                              root / "student_timing.json")
     metrics = run_student(params, root / "rollouts", root / "teacher", root / "terrain", outputs)
+    printed = capsys.readouterr().out
+    assert "student: behaviour cloning 2 epochs, then 1 DAgger rounds of 1 epochs, then PPO fine-tuning 128 steps" in printed
+    assert "epoch 2/3 |" in printed and "epoch 3/3 |" in printed and "imitation ETA" in printed
     assert set(metrics["student_vs_teacher"]) == {"flat", "gentle_slopes", "steep_slopes", "hills_rough"}
     for name in ("student.pt", "student_script.pt", "normalization.json"):
         assert (root / "student" / name).is_file()

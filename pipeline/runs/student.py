@@ -28,12 +28,29 @@ from pipeline.student.train import Dataset, StudentDriver, StudentTrainer, build
 from pipeline.teacher.policy import TeacherPolicy, teacher_model_hash
 from pipeline.teacher.train import write_log
 from pipeline.terrain.store import TerrainSet, load_terrains
-from pipeline.timing import StageClock
+from pipeline.timing import StageClock, progress_text
 
-def print_phase(row: dict, visited: Rollouts | None = None) -> None:
-    """One progress line after behaviour cloning and after each DAgger round."""
-    line = (f"student: {row['phase']:<9} {row['samples']:>7} training samples | action MSE train "
-            f"{row['train_action_mse']:.4f} validation {row['validation_action_mse']:.4f} | {row['wall_time'] / 60:.1f} min")
+def print_plan(params: Params) -> None:
+    """The stage's parts and their sizes, printed before it starts (each progress line then says how far it is)."""
+    settings = params.student
+    parts = [f"behaviour cloning {settings.bc_epochs} epochs",
+             f"{settings.dagger_rounds} DAgger rounds of {settings.dagger_epochs} epochs",
+             f"PPO fine-tuning {settings.finetune.timesteps} steps" if settings.finetune.timesteps else "no fine-tuning",
+             f"evaluation of teacher and student, {params.teacher.eval_episodes} episodes per level"]
+    print("student: " + ", then ".join(parts), flush=True)
+
+
+def imitation_epochs(params: Params) -> int:
+    """Epochs of behaviour cloning and DAgger together (the denominator of their progress lines)."""
+    return params.student.bc_epochs + params.student.dagger_rounds * params.student.dagger_epochs
+
+
+def print_phase(row: dict, total_epochs: int, visited: Rollouts | None = None) -> None:
+    """One progress line after behaviour cloning and after each DAgger round: epochs done of `total_epochs`
+    and the time left for the imitation (extrapolated per epoch, DAgger's driving included)."""
+    line = (f"student: {row['phase']:<9} epoch {row['epoch']}/{total_epochs} | {row['samples']:>7} training samples | "
+            f"action MSE train {row['train_action_mse']:.4f} validation {row['validation_action_mse']:.4f} | "
+            f"{progress_text(row['epoch'], total_epochs, row['wall_time'], 'imitation')}")
     if visited is not None:  # how often the student fell while it drove, per level
         falls = [f"{LEVEL_NAMES[level]} {visited.terminated[:, visited.level == level].sum()}"
                  for level in np.unique(visited.level)]
@@ -74,7 +91,7 @@ def run_finetune(params: Params, network: StudentNetwork, teacher: TeacherPolicy
     view = StudentViewEnv(env, network, teacher)
     model = make_finetune_ppo(view, network, teacher, settings, params.teacher.ppo,
                               seed_for(params, "student.training"))
-    monitor = FinetuneMonitor(view)
+    monitor = FinetuneMonitor(view, settings.timesteps)
     selector = None
     if settings.select_every:
         selection_seed = seed_for(params, "student.selection")
@@ -136,8 +153,9 @@ def imitate(params: Params, inputs: StudentInputs) -> tuple[StudentNetwork, Stud
                              seed_for(params, "student.training"))
     dataset = Dataset(spec)
     dataset.add(bc_data)
+    total_epochs = imitation_epochs(params)
     trainer.fit(dataset, settings.bc_epochs, "bc")
-    print_phase(trainer.rows[-1])
+    print_phase(trainer.rows[-1], total_epochs)
     dagger_robots = robots_per_level(params.rollouts.num_envs, settings.dagger_level_weights)
     for round_index in range(1, settings.dagger_rounds + 1):
         visited = collect_all_levels(
@@ -147,7 +165,7 @@ def imitate(params: Params, inputs: StudentInputs) -> tuple[StudentNetwork, Stud
         )
         dataset.add(visited)
         trainer.fit(dataset, settings.dagger_epochs, f"dagger_{round_index}")
-        print_phase(trainer.rows[-1], visited)
+        print_phase(trainer.rows[-1], total_epochs, visited)
     return network, trainer, dataset
 
 
@@ -158,12 +176,15 @@ def run(params: Params, rollouts_dir: Path, teacher_dir: Path, terrain_dir: Path
     clock = StageClock()
     settings = params.student
     inputs = load_inputs(params, rollouts_dir, teacher_dir, terrain_dir, outputs)
+    print_plan(params)
     network, trainer, dataset = imitate(params, inputs)
     tuned = run_finetune(params, network, inputs.teacher, inputs.train_terrains)
     export_student(network, outputs.model_dir, settings.model_dump(mode="json"))
     write_log(outputs.log_csv, trainer.rows)
     write_log(outputs.finetune_csv, tuned.log)
     episodes, seed = params.teacher.eval_episodes, seed_for(params, "student.evaluation")
+    print(f"student: evaluating teacher and student, {episodes} episodes per level | {clock.elapsed_s / 60:.1f} min",
+          flush=True)
     results = {
         "teacher": evaluate_levels(inputs.teacher, params.env, inputs.eval_terrains, episodes, seed),
         "student": evaluate_student_levels(network, params.env, inputs.eval_terrains, episodes, seed),

@@ -25,6 +25,7 @@ from pipeline.params.student import FinetuneParams
 from pipeline.params.teacher import PPOParams
 from pipeline.student.history import HistoryBuffer
 from pipeline.student.network import StudentNetwork
+from pipeline.timing import progress_text
 
 
 class StudentViewEnv(VecEnvWrapper):
@@ -187,9 +188,9 @@ def finetune_env_params(env_params: EnvParams) -> EnvParams:
 class FinetuneMonitor(BaseCallback):
     """One log row (and, every `print_every`-th, a progress line) per PPO iteration of the fine-tuning."""
 
-    def __init__(self, env: VecEnv, print_every: int = 50) -> None:
+    def __init__(self, env: VecEnv, total_timesteps: int, print_every: int = 50) -> None:
         super().__init__()
-        self.env, self.print_every = env, print_every
+        self.env, self.total_timesteps, self.print_every = env, total_timesteps, print_every
         self.rows: list[dict] = []
         self._episodes: list[dict] = []
         self.start = time.perf_counter()
@@ -215,5 +216,6 @@ class FinetuneMonitor(BaseCallback):
             recent = [r for r in self.rows[-self.print_every:] if r["episodes"]]
             falls = np.average([r["fall_rate"] for r in recent], weights=[r["episodes"] for r in recent]) if recent else np.nan
             shares = " ".join(f"{name} {row[f'share_{name}']:.2f}" for name in LEVEL_NAMES)
-            print(f"student: finetune {row['timesteps']:>9} steps | falls per episode {falls:.2f} | robots on {shares} "
-                  f"| {row['wall_time'] / 60:.1f} min", flush=True)
+            done, total = row["timesteps"], self.total_timesteps
+            print(f"student: finetune {done:>9}/{total} steps ({done / total:4.0%}) | falls per episode {falls:.2f} | "
+                  f"robots on {shares} | {progress_text(done, total, row['wall_time'], 'fine-tuning')}", flush=True)
