@@ -25,7 +25,10 @@ teacher:
   eval_episodes: 16
   ppo:
     learning_rate: 0.0003
-    # `adaptive` (the seed's rule) drove the rate to its 1e-5 floor within minutes here; see reports.
+    # `fixed`, not the seed's `adaptive` KL rule: in every adaptive run of the ablation (1 M steps) that rule cut
+    # the rate below 1e-4 by the second iteration (4096 steps) and held it at a median of 2.3-3.4e-5, at its 1e-5 floor
+    # in 21-38 % of the iterations. See the column learning_rate of data/ablate/adaptive-*/training.csv, or the
+    # plot `ablation_learning_rate` of `dvc plots show`.
     schedule: fixed
     ent_coef: 0.01
     # Exploration noise std 0.37 (0.18 rad of joint target) instead of the default 0.61. With the corrected

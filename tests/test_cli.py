@@ -157,3 +157,8 @@ def test_a_damaged_evaluation_terrain_stops_the_teacher_before_training(tmp_path
     assert result.exit_code == 1 and "hills_rough" in result.output, result.output
     assert not (tmp_path / "teacher").exists() or not (tmp_path / "teacher" / "model.zip").exists()
     assert not (tmp_path / "log.csv").exists(), "the training never started"
+
+
+def test_student_help_names_every_phase():
+    result = runner.invoke(app, ["student", "--help"])
+    assert "behaviour cloning, DAgger, PPO fine-tuning" in " ".join(result.output.split())

@@ -135,3 +135,14 @@ def test_robot_stands_on_every_level(where):
         up = np.zeros(9)
         mujoco.mju_quat2Mat(up, data.qpos[3:7])
         assert up[8] > 0.9, f"robot tipped over on {name}"
+
+
+def test_preview_title_states_the_bumps_as_params_set_them():
+    from pipeline.terrain.preview import preview_title
+
+    levels = generate_terrains(DEFAULT, 0)
+    title = preview_title("hills_rough", levels["hills_rough"], DEFAULT.levels.hills_rough)
+    assert f"bumps ±{DEFAULT.levels.hills_rough.roughness * 100:.1f} cm every 0.3 m" in title  # 3.0 cm
+    measured = roughness(levels["hills_rough"].heights, levels["hills_rough"].resolution) * 100
+    assert f"(measured roughness {measured:.1f} cm std)" in title
+    assert "bumps" not in preview_title("flat", levels["flat"], DEFAULT.levels.flat)

@@ -32,7 +32,7 @@ def run(params: TerrainParams, outputs: TerrainOutputs) -> dict:
     splits = {"train": generate_terrains(params, params.seed), "eval": generate_terrains(params, params.eval_seed)}
     metadata = save_terrains(outputs.data_dir, params, splits)
     for name, field in splits["train"].items():
-        save_level_preview(outputs.preview_dir / f"{name}.png", name, field)
+        save_level_preview(outputs.preview_dir / f"{name}.png", name, field, getattr(params.levels, name))
     with atomic_path(outputs.recording) as temporary:
         recording = open_recording(temporary, recording_id=f"terrain-seed{params.seed}-eval{params.eval_seed}")
         for split_index, (split, levels) in enumerate(splits.items()):

@@ -1,1 +1,2 @@
-"""The proprioceptive student: its input spec, teacher rollouts, history windows, the network, BC and DAgger."""
+"""The proprioceptive student: its input spec, teacher rollouts, history windows, the network, behaviour cloning
+and DAgger, PPO fine-tuning, export."""
