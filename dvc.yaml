@@ -549,13 +549,11 @@ plots:
         reports/ablation/curves/fixed-ent0.01.csv: mean_return
         reports/ablation/curves/adaptive-ent0.0.csv: mean_return
         reports/ablation/curves/adaptive-ent0.01.csv: mean_return
-  # The adaptive schedule's learning rate in each ablation run (the training logs are DVC outputs: present
-  # after `dvc repro` or `dvc pull`).
+  # The adaptive schedule's learning rate in the ablation runs of the first seed, one per entropy coefficient
+  # (the training logs are DVC outputs: present after `dvc repro` or `dvc pull`).
   - ablation_learning_rate:
-      title: Ablation, learning rate of the adaptive schedule (KL rule, floor 1e-5)
+      title: Ablation, learning rate of the adaptive schedule (KL rule, floor 1e-5), seed 0
       x: timesteps
       y:
         data/ablate/adaptive-ent0.0-seed0/training.csv: learning_rate
-        data/ablate/adaptive-ent0.0-seed1/training.csv: learning_rate
         data/ablate/adaptive-ent0.01-seed0/training.csv: learning_rate
-        data/ablate/adaptive-ent0.01-seed1/training.csv: learning_rate

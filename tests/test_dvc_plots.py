@@ -72,6 +72,6 @@ def test_the_ablation_curves_are_one_overlay_of_every_cell():
                 for schedule, ent_coef in itertools.product(PARAMS.ablate.schedules, PARAMS.ablate.ent_coefs)}
     assert set(PLOTS["ablation_return"]["y"]) == expected
     assert set(PLOTS["ablation_return"]["y"].values()) == {"mean_return"}
-    adaptive = {f"data/ablate/{variant_name('adaptive', ent_coef, seed)}/training.csv"
-                for ent_coef, seed in itertools.product(PARAMS.ablate.ent_coefs, PARAMS.ablate.seeds)}
+    adaptive = {f"data/ablate/{variant_name('adaptive', ent_coef, PARAMS.ablate.seeds[0])}/training.csv"
+                for ent_coef in PARAMS.ablate.ent_coefs}
     assert set(PLOTS["ablation_learning_rate"]["y"]) == (adaptive if "adaptive" in PARAMS.ablate.schedules else set())

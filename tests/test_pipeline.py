@@ -78,8 +78,14 @@ def test_dvc_repro_runs_then_is_up_to_date(repo_copy: Path):
     for heading in ("## What was run", "## Teacher and student per level", "## Ablation", "## The seed document's claims"):
         assert heading in readme
     assert (repo_copy / "reports" / "figures" / "ablation_curves.png").stat().st_size > 1000
-    shown = _run(["dvc", "metrics", "show", "--json"], repo_copy)
-    assert "success_rate" in shown
+    headline = json.loads((repo_copy / "reports" / "headline.json").read_text())
+    assert list(headline)[:2] == ["claims", "episodes"] and set(headline) - {"claims", "episodes"} == set(metrics["levels"])
+    shown = json.loads(_run(["dvc", "metrics", "show", "--json"], repo_copy, stdout_only=True))
+    workspace = next(iter(shown.values()))["data"]
+    assert list(workspace)[0] == "reports/headline.json" and "reports/metrics.json" not in workspace, list(workspace)
+    assert workspace["reports/headline.json"]["data"]["claims"] == headline["claims"]
+    plots = json.loads(_run(["dvc", "plots", "show", "--json"], repo_copy, stdout_only=True))
+    assert not plots.get("errors"), plots["errors"]
     second = _run(["dvc", "repro"], repo_copy)
     assert "didn't change, skipping" in second
     assert "Running stage" not in second
@@ -98,7 +104,7 @@ def test_dvc_exp_run_temp_with_a_set_param(repo_copy: Path):
     assert named, f"experiment not listed: {shown}"
     revision = named[0]["revs"][0]["data"]
     assert revision["params"]["params.yaml"]["data"]["teacher"]["ppo"]["ent_coef"] == 0.0
-    assert "reports/metrics.json" in revision["metrics"]
+    assert "reports/headline.json" in revision["metrics"]
     assert (repo_copy / "params.yaml").read_text() == before  # --temp leaves the workspace alone
 
 
