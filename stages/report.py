@@ -38,4 +38,4 @@ def report(
                             timing_summary=reports / "timing" / "summary.md", headline=reports / "headline.json")
     with reported_errors():
         path = stage.run(loaded, inputs, outputs)
-    typer.echo(f"report: {path}")
+    typer.echo(f"report: {path}, {outputs.headline}")
