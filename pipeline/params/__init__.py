@@ -12,13 +12,13 @@ from pydantic import Field, ValidationError, model_validator
 
 from pipeline.params.base import StrictModel
 from pipeline.params.env import EnvParams
-from pipeline.params.evaluate import POLICIES, AblateParams, EvaluateParams
+from pipeline.params.evaluate import AblateParams, EvaluateParams
 from pipeline.params.student import RolloutsParams, StudentParams
 from pipeline.params.teacher import TeacherParams, minibatch_problem
 from pipeline.params.terrain import LEVEL_NAMES, LevelParams, TerrainParams
 from pipeline.errors import PipelineError
 
-__all__ = ["AblateParams", "EnvParams", "EvaluateParams", "TeacherParams", "LEVEL_NAMES", "LevelParams", "POLICIES", "Params", "ParamsError", "TerrainParams", "load_params", "validate_params"]
+__all__ = ["AblateParams", "EnvParams", "EvaluateParams", "TeacherParams", "LEVEL_NAMES", "LevelParams", "Params", "ParamsError", "TerrainParams", "load_params", "validate_params"]
 
 
 class ParamsError(PipelineError, ValueError):

@@ -6,9 +6,6 @@ from pydantic import Field, model_validator
 
 from pipeline.params.base import StrictModel
 
-POLICIES = ("teacher", "student")
-"""The policies the evaluation runs, in this order (also the choices of `quadrl record --policy`)."""
-
 
 class EvaluateParams(StrictModel):
     """Teacher and student on every level of the evaluation terrains (stage `evaluate`)."""

@@ -13,13 +13,14 @@ from pipeline.student.export import load_student_policy
 from pipeline.teacher.policy import TeacherPolicy
 from pipeline.evaluation.trace import EpisodeTrace, collect_traces
 from pipeline.files import atomic_write_text, ensure_writable
-from pipeline.params import LEVEL_NAMES, POLICIES, Params
+from pipeline.params import LEVEL_NAMES, Params
 from pipeline.reporting.tables import fmt, markdown_table, percent
 from pipeline.scene import build_scene
 from pipeline.terrain.store import TerrainSet, load_terrains
 from pipeline.timing import StageClock
 from pipeline.viz.episode import record_episode
 
+POLICIES = ("teacher", "student")
 FOOT_NAMES = ("FL", "FR", "RL", "RR")
 
 
