@@ -205,6 +205,7 @@ stages:
       - pipeline/student/finetune.py
       - pipeline/student/history.py
       - pipeline/student/network.py
+      - pipeline/student/progress.py
       - pipeline/student/selection.py
       - pipeline/student/spec.py
       - pipeline/student/train.py

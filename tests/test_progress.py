@@ -1,6 +1,6 @@
 """Progress lines of the long stages: elapsed time, ETA and how much of the total is done."""
 
-from pipeline.timing import progress_text
+from pipeline.student.progress import progress_text
 
 
 def test_progress_extrapolates_the_time_left_at_the_rate_so_far():

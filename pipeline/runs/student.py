@@ -22,13 +22,14 @@ from pipeline.student.finetune import (
     FinetuneMonitor, StudentViewEnv, copy_policy_into_head, finetune, finetune_env_params, make_finetune_ppo,
 )
 from pipeline.student.network import StudentNetwork
+from pipeline.student.progress import progress_text
 from pipeline.student.selection import CandidateSelector, evaluate_student_levels
 from pipeline.student.spec import StudentSpec
 from pipeline.student.train import Dataset, StudentDriver, StudentTrainer, build_network
 from pipeline.teacher.policy import TeacherPolicy, teacher_model_hash
 from pipeline.teacher.train import write_log
 from pipeline.terrain.store import TerrainSet, load_terrains
-from pipeline.timing import StageClock, progress_text
+from pipeline.timing import StageClock
 
 def print_plan(params: Params) -> None:
     """The stage's parts and their sizes, printed before it starts (each progress line then says how far it is)."""

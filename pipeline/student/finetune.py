@@ -25,7 +25,7 @@ from pipeline.params.student import FinetuneParams
 from pipeline.params.teacher import PPOParams
 from pipeline.student.history import HistoryBuffer
 from pipeline.student.network import StudentNetwork
-from pipeline.timing import progress_text
+from pipeline.student.progress import progress_text
 
 
 class StudentViewEnv(VecEnvWrapper):
