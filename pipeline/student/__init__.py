@@ -1,2 +1,1 @@
-"""The proprioceptive student: its input spec, teacher rollouts, history windows, the network, behaviour cloning
-and DAgger, PPO fine-tuning, export."""
+"""The proprioceptive student: its input spec, teacher rollouts, history windows, the network, BC and DAgger."""
