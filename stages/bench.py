@@ -5,6 +5,8 @@ from typing import Annotated
 
 import typer
 
+from pipeline.runs import bench as tool
+from pipeline.runs.bench import BenchSettings
 from stages.common import ParamsOption, load_params_or_exit, reported_errors
 
 
@@ -17,8 +19,6 @@ def bench(
 ) -> None:
     """Print control steps per second of the physics ceiling, the batched env, DummyVecEnv, SubprocVecEnv
     and PPO on the batched env and on SubprocVecEnv, with their ratios."""
-    from pipeline.runs import bench as tool
-    from pipeline.runs.bench import BenchSettings
     loaded = load_params_or_exit(params)
     settings = BenchSettings(
         num_envs=num_envs or loaded.env.num_envs,

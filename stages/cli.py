@@ -1,35 +1,73 @@
-"""The `quadrl` command: one subcommand per DVC stage, plus tools."""
+"""The `quadrl` command: one subcommand per DVC stage, plus tools.
 
+A command's module is imported only when that command runs (or completes, or shows its own help), so that
+`quadrl --help` and shell completion of the command names load neither torch, SB3 nor MuJoCo
+(tests/test_cli.py checks it). The stage modules stay as they are: each is a code dependency of its DVC
+stage, and an edit there would rerun the stage.
+"""
+
+import importlib
+
+import click
 import typer
+from typer.core import TyperGroup
 
-from stages.ablate import ablate
-from stages.bench import bench
-from stages.evaluate import evaluate
-from stages.params_tool import params
-from stages.record import record
-from stages.report import report
-from stages.rollouts import rollouts
-from stages.student import student
-from stages.teacher import teacher
-from stages.terrain import terrain
+COMMANDS = {
+    "terrain": ("stages.terrain", "Generate the curriculum terrains (stage `terrain`)."),
+    "teacher": ("stages.teacher", "Train the PPO teacher with privileged observations (stage `teacher`)."),
+    "rollouts": ("stages.rollouts", "Record the teacher on every level (stage `rollouts`)."),
+    "student": ("stages.student",
+                "Train the proprioceptive student: behaviour cloning, DAgger, PPO fine-tuning (stage `student`)."),
+    "evaluate": ("stages.evaluate",
+                 "Evaluate teacher and student on every level, with Rerun recordings (stage `evaluate`)."),
+    "ablate": ("stages.ablate", "Train and evaluate one teacher variant of the ablation matrix (stage `ablate`)."),
+    "report": ("stages.report", "Write reports/README.md and reports/headline.json from the stage outputs (stage `report`)."),
+    "record": ("stages.record", "Record one policy on one level as a Rerun file (a tool, not a stage)."),
+    "params": ("stages.params_tool", "Print the validated, fully defaulted parameters."),
+    "bench": ("stages.bench", "Benchmark simulation and PPO throughput (a tool, not a stage)."),
+}
+"""Command name -> (module defining a function of that name, one-line help), in the order `--help` lists them."""
+
+
+def load_command(name: str) -> click.Command:
+    """The click command of `name`: its module imported, its function wrapped by Typer."""
+    module, help_text = COMMANDS[name]
+    single = typer.Typer(pretty_exceptions_enable=False)
+    single.command(name=name, help=help_text)(getattr(importlib.import_module(module), name))
+    return typer.main.get_command(single)
+
+
+class LazyCommands(TyperGroup):
+    """Lists the commands from `COMMANDS` without importing them; imports one when it is invoked."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return list(COMMANDS)
+
+    def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
+        """A stand-in carrying the name and help (for the command list and name completion)."""
+        return click.Command(name, help=COMMANDS[name][1]) if name in COMMANDS else None
+
+    def resolve_command(self, ctx: click.Context, args: list[str]):
+        name = click.utils.make_str(args[0])
+        if name in COMMANDS:
+            return name, load_command(name), args[1:]
+        return super().resolve_command(ctx, args)
+
 
 app = typer.Typer(
     name="quadrl",
+    cls=LazyCommands,
     help="Teacher-student RL for Unitree Go2 locomotion in MuJoCo. Each stage command is one DVC stage.",
     no_args_is_help=True,
     add_completion=True,
     pretty_exceptions_enable=False,
 )
-app.command(help="Generate the curriculum terrains (stage `terrain`).")(terrain)
-app.command(help="Train the PPO teacher with privileged observations (stage `teacher`).")(teacher)
-app.command(help="Record the teacher on every level (stage `rollouts`).")(rollouts)
-app.command(help="Train the proprioceptive student: behaviour cloning, DAgger, PPO fine-tuning (stage `student`).")(student)
-app.command(help="Evaluate teacher and student on every level, with Rerun recordings (stage `evaluate`).")(evaluate)
-app.command(help="Train and evaluate one teacher variant of the ablation matrix (stage `ablate`).")(ablate)
-app.command(help="Write reports/README.md from the stage outputs (stage `report`).")(report)
-app.command(help="Record one policy on one level as a Rerun file (a tool, not a stage).")(record)
-app.command(help="Print the validated, fully defaulted parameters.")(params)
-app.command(help="Benchmark simulation and PPO throughput (a tool, not a stage).")(bench)
+
+
+@app.callback()
+def main() -> None:
+    """Teacher-student RL for Unitree Go2 locomotion in MuJoCo. Each stage command is one DVC stage."""
+
 
 if __name__ == "__main__":
     app()

@@ -5,6 +5,8 @@ from typing import Annotated
 
 import typer
 
+from pipeline.runs import evaluate as stage
+from pipeline.runs.evaluate import EvaluateOutputs
 from stages.common import ParamsOption, StudentFolder, TeacherFolder, TerrainFolder, load_params_or_exit, reported_errors, timing_option
 
 
@@ -25,8 +27,6 @@ def evaluate(
     timing: timing_option("evaluate") = Path("reports/timing/evaluate.json"),
 ) -> None:
     """Run both policies with fixed seeds on every level of the evaluation terrains."""
-    from pipeline.runs import evaluate as stage
-    from pipeline.runs.evaluate import EvaluateOutputs
     loaded = load_params_or_exit(params)
     outputs = EvaluateOutputs(metrics_json=metrics, table_csv=table / "metrics.csv", table_markdown=table / "metrics.md",
                               run_json=table / "run.json", timing=timing, recordings=recordings)

@@ -6,6 +6,8 @@ from typing import Annotated
 
 import typer
 
+from pipeline.runs import report as stage
+from pipeline.runs.report import ReportInputs, ReportOutputs
 from stages.common import ParamsOption, RolloutsFolder, load_params_or_exit, reported_errors
 
 
@@ -18,8 +20,6 @@ def report(
     ),
 ) -> None:
     """Render the report: what was run, teacher and student per level, the ablation, the claims."""
-    from pipeline.runs import report as stage
-    from pipeline.runs.report import ReportInputs, ReportOutputs
     loaded = load_params_or_exit(params)
     inputs = ReportInputs(
         terrain_previews=reports / "terrain",

@@ -5,6 +5,7 @@ from typing import Annotated
 
 import typer
 
+from pipeline.runs import rollouts as stage
 from stages.common import ParamsOption, TeacherFolder, TerrainFolder, load_params_or_exit, reported_errors, timing_option
 
 
@@ -18,7 +19,6 @@ def rollouts(
     timing: timing_option("rollouts") = Path("reports/timing/rollouts.json"),
 ) -> None:
     """Run the teacher on every level and store proprio, command, privileged, teacher action, reward, dones, level, episode."""
-    from pipeline.runs import rollouts as stage
     loaded = load_params_or_exit(params)
     with reported_errors():
         manifest = stage.run(loaded, teacher, terrain, out, timing)

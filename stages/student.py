@@ -5,6 +5,8 @@ from typing import Annotated
 
 import typer
 
+from pipeline.runs import student as stage
+from pipeline.runs.student import StudentOutputs
 from stages.common import ParamsOption, RolloutsFolder, TeacherFolder, TerrainFolder, load_params_or_exit, reported_errors, timing_option
 
 
@@ -27,8 +29,6 @@ def student(
 ) -> None:
     """Clone the teacher from its rollouts, run DAgger rounds, fine-tune with PPO (optional), export, and compare
     with the teacher per level."""
-    from pipeline.runs import student as stage
-    from pipeline.runs.student import StudentOutputs
     loaded = load_params_or_exit(params)
     with reported_errors():
         result = stage.run(loaded, rollouts, teacher, terrain, StudentOutputs(out, log, metrics, finetune_log, timing))

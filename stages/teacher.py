@@ -5,6 +5,8 @@ from typing import Annotated
 
 import typer
 
+from pipeline.runs import teacher as stage
+from pipeline.runs.teacher import TeacherOutputs
 from stages.common import ParamsOption, TerrainFolder, load_params_or_exit, reported_errors, timing_option
 
 
@@ -28,8 +30,6 @@ def teacher(
 ) -> None:
     """Train the teacher with PPO (resuming from the last checkpoint of the same configuration), then evaluate
     it on every level of the evaluation terrains."""
-    from pipeline.runs import teacher as stage
-    from pipeline.runs.teacher import TeacherOutputs
     loaded = load_params_or_exit(params)
     outputs = TeacherOutputs(model_dir=out, checkpoint_dir=checkpoints, log_csv=log)
     with reported_errors():

@@ -5,6 +5,8 @@ from typing import Annotated
 
 import typer
 
+from pipeline.runs import terrain as stage
+from pipeline.runs.terrain import TerrainOutputs
 from stages.common import ParamsOption, load_params_or_exit, reported_errors
 
 
@@ -19,8 +21,6 @@ def terrain(
     ),
 ) -> None:
     """Generate the four curriculum levels from `terrain.seed` (and an evaluation set from `terrain.eval_seed`)."""
-    from pipeline.runs import terrain as stage
-    from pipeline.runs.terrain import TerrainOutputs
     settings = load_params_or_exit(params).terrain
     with reported_errors():
         metadata = stage.run(settings, TerrainOutputs(data_dir=out, preview_dir=previews, recording=recording))

@@ -1,11 +1,11 @@
 """The `quadrl` command line: help texts, the params tool, the terrain stage, error exits."""
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
 
-import pytest
 import yaml
 from typer.testing import CliRunner
 
@@ -15,25 +15,37 @@ runner = CliRunner()
 REPO_ROOT = Path(__file__).resolve().parents[1]
 HEAVY = ("torch", "stable_baselines3", "mujoco", "gymnasium", "rerun", "matplotlib", "pandas")
 """What a command loads only when it runs, never at `quadrl --help` or shell completion."""
-EAGER = {"stages.ablate": "imports pipeline.runs.ablate at module level",
-         "stages.record": "imports pipeline.runs.record and pipeline.runs.evaluate at module level"}
-"""Stage modules that still load the simulation at import; `stages.cli` loads them all, so it does too.
-strict xfail: the test fails as soon as one is fixed, to take it off this list."""
-STAGE_MODULES = sorted(f"stages.{path.stem}" for path in (REPO_ROOT / "stages").glob("*.py") if path.stem != "__init__")
 
 
-def _heavy_modules_loaded_by(module: str) -> list[str]:
-    code = f"import json, sys, {module}; print(json.dumps([m for m in {HEAVY!r} if m in sys.modules]))"
-    result = subprocess.run([sys.executable, "-c", code], cwd=REPO_ROOT, capture_output=True, text=True, check=True)
-    return json.loads(result.stdout)
+def _heavy_modules_loaded_by(args: list[str], env: dict[str, str] | None = None) -> tuple[list[str], str]:
+    """Run `quadrl ARGS` in a fresh interpreter: the heavy modules loaded when it exits, and its stdout."""
+    code = ("import atexit, json, sys\n"
+            f"atexit.register(lambda: print(json.dumps([m for m in {HEAVY!r} if m in sys.modules]), file=sys.stderr))\n"
+            "from stages.cli import app\n"
+            f"app({args!r}, prog_name='quadrl')")
+    result = subprocess.run([sys.executable, "-c", code], cwd=REPO_ROOT, capture_output=True, text=True,
+                            env={**os.environ, **(env or {})})
+    assert result.returncode == 0, result.stderr
+    return json.loads(result.stderr.strip().splitlines()[-1]), result.stdout
 
 
-@pytest.mark.parametrize("module", [
-    pytest.param(m, marks=pytest.mark.xfail(strict=True, reason=EAGER.get(m, f"loads {', '.join(sorted(EAGER))}")))
-    if m in EAGER or m == "stages.cli" and EAGER else m for m in STAGE_MODULES])
-def test_importing_a_command_loads_no_torch(module: str):
-    """`quadrl --help` imports every command module: each imports its `pipeline.runs` module inside the command."""
-    assert _heavy_modules_loaded_by(module) == []
+def test_help_and_command_completion_load_no_torch():
+    """`quadrl --help` lists every command without importing it (stages/cli.py imports a command when it runs)."""
+    loaded, output = _heavy_modules_loaded_by(["--help"])
+    assert loaded == [] and "teacher" in output and "record" in output
+    loaded, output = _heavy_modules_loaded_by([], {"_QUADRL_COMPLETE": "complete_bash", "COMP_WORDS": "quadrl te",
+                                                   "COMP_CWORD": "1"})
+    assert loaded == [] and set(output.split()) == {"terrain", "teacher"}
+
+
+def test_every_command_loads_and_every_stage_has_one():
+    from stages.cli import COMMANDS, load_command
+
+    for name in COMMANDS:
+        command = load_command(name)
+        assert command.name == name and any(p.name == "params" for p in command.params), name
+    stage_commands = {stage["cmd"].split()[1] for stage in yaml.safe_load((REPO_ROOT / "dvc.yaml").read_text())["stages"].values()}
+    assert stage_commands <= set(COMMANDS)
 
 
 def test_shell_completion_is_on():
