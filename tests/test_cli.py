@@ -1,5 +1,9 @@
 """The `quadrl` command line: help texts, the params tool, the terrain stage, error exits."""
 
+import json
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import yaml
@@ -8,6 +12,46 @@ from typer.testing import CliRunner
 from stages.cli import app
 
 runner = CliRunner()
+REPO_ROOT = Path(__file__).resolve().parents[1]
+HEAVY = ("torch", "stable_baselines3", "mujoco", "gymnasium", "rerun", "matplotlib", "pandas")
+"""What a command loads only when it runs, never at `quadrl --help` or shell completion."""
+
+
+def _heavy_modules_loaded_by(args: list[str], env: dict[str, str] | None = None) -> tuple[list[str], str]:
+    """Run `quadrl ARGS` in a fresh interpreter: the heavy modules loaded when it exits, and its stdout."""
+    code = ("import atexit, json, sys\n"
+            f"atexit.register(lambda: print(json.dumps([m for m in {HEAVY!r} if m in sys.modules]), file=sys.stderr))\n"
+            "from stages.cli import app\n"
+            f"app({args!r}, prog_name='quadrl')")
+    result = subprocess.run([sys.executable, "-c", code], cwd=REPO_ROOT, capture_output=True, text=True,
+                            env={**os.environ, **(env or {})})
+    assert result.returncode == 0, result.stderr
+    return json.loads(result.stderr.strip().splitlines()[-1]), result.stdout
+
+
+def test_help_and_command_completion_load_no_torch():
+    """`quadrl --help` lists every command without importing it (stages/cli.py imports a command when it runs)."""
+    loaded, output = _heavy_modules_loaded_by(["--help"])
+    assert loaded == [] and "teacher" in output and "record" in output
+    loaded, output = _heavy_modules_loaded_by([], {"_QUADRL_COMPLETE": "complete_bash", "COMP_WORDS": "quadrl te",
+                                                   "COMP_CWORD": "1"})
+    assert loaded == [] and set(output.split()) == {"terrain", "teacher"}
+
+
+def test_every_command_loads_and_every_stage_has_one():
+    from stages.cli import COMMANDS, load_command
+
+    for name in COMMANDS:
+        command = load_command(name)
+        takes_params = any(p.name == "params" for p in command.params)
+        assert command.name == name and takes_params == (name != "verify"), name  # verify reads only lock files
+    stage_commands = {stage["cmd"].split()[1] for stage in yaml.safe_load((REPO_ROOT / "dvc.yaml").read_text())["stages"].values()}
+    assert stage_commands <= set(COMMANDS)
+
+
+def test_shell_completion_is_on():
+    result = runner.invoke(app, ["--help"])
+    assert "--install-completion" in result.output and "--show-completion" in result.output
 
 
 def test_top_level_help_lists_stages():
@@ -126,3 +170,8 @@ def test_a_damaged_evaluation_terrain_stops_the_teacher_before_training(tmp_path
     assert result.exit_code == 1 and "hills_rough" in result.output, result.output
     assert not (tmp_path / "teacher").exists() or not (tmp_path / "teacher" / "model.zip").exists()
     assert not (tmp_path / "log.csv").exists(), "the training never started"
+
+
+def test_student_help_names_every_phase():
+    result = runner.invoke(app, ["student", "--help"])
+    assert "behaviour cloning, DAgger, PPO fine-tuning" in " ".join(result.output.split())

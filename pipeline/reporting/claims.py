@@ -170,6 +170,10 @@ def student_near_teacher(evaluation: dict, bootstrap: _Bootstrap) -> Verdict:
     return Verdict(claim, comparison.verdict, evidence, (comparison,), unit="episodes per level")
 
 
+CLAIM_NAMES = ("adaptive_lr", "entropy", "value_error", "student_near_teacher")
+"""Short names of the four claims, in `all_verdicts`' order (the keys of `reports/headline.json`'s claims)."""
+
+
 def all_verdicts(params: Params, runs: pd.DataFrame, evaluation: dict) -> list[Verdict]:
     """The four claims, in the seed document's order, with one bootstrap stream numbering their comparisons."""
     bootstrap = _Bootstrap(params)
