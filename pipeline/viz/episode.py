@@ -1,14 +1,19 @@
-"""Rerun recording of one evaluation episode: terrain, robot bodies, foot forces and trajectories, plots.
+"""Rerun recordings of evaluation episodes: one policy's episode, or two policies side by side.
 
-Entity paths (all on the `sim_time` timeline, seconds):
+Entity paths of one episode (all on the `sim_time` timeline, seconds), below a prefix (`""` for a single
+episode, `"teacher/"` and `"student/"` side by side):
 - `world/terrain`: the level's heightfield mesh (static);
 - `world/robot/<body>`: one transform per body and control step; its primitive shapes are static children
   (`.../boxes`, `.../cylinders`, `.../spheres`) in the body frame;
 - `world/feet/<foot>/force`: ground reaction force on each foot as an arrow (`FORCE_ARROW_SCALE` m per N);
 - `world/feet/<foot>/trajectory`: the foot's path over the whole episode (static line strip);
 - `plots/forward_velocity`, `plots/reward_terms/<term>`, `plots/joint_torque/<joint>`,
-  `plots/joint_position/<joint>`: time series.
-A default blueprint puts the 3-D view beside the plots.
+  `plots/joint_position/<joint>`: time series;
+- `description`: what the episode was (Markdown, static).
+Side by side, `plots/forward_velocity/<policy>` holds both velocities for one plot.
+
+Every recording has a name and a default blueprint whose 3-D views follow the robot's base (the eye
+controls track `FOLLOWED_BODY`).
 """
 
 from pathlib import Path
@@ -22,6 +27,7 @@ from pipeline import robot
 from pipeline.evaluation.trace import EpisodeTrace
 from pipeline.terrain.heightfield import Heightfield
 from pipeline.viz.meshes import heightfield_mesh
+from pipeline.viz.recording import write_recording
 
 TIMELINE = "sim_time"
 FORCE_ARROW_SCALE = 0.003
@@ -29,11 +35,30 @@ FORCE_ARROW_SCALE = 0.003
 FOOT_NAMES = ("FL", "FR", "RL", "RR")
 
 
-def episode_blueprint() -> rrb.Blueprint:
-    """3-D scene on the left, velocity, reward terms and joint plots on the right."""
+FOLLOWED_BODY = robot.BASE_BODY
+EYE_OFFSET = (-1.8, -2.4, 1.2)
+"""Where the eye starts, relative to the robot's first base position, m (behind, to the right, above)."""
+
+
+def follow_robot(trace: EpisodeTrace, prefix: str = "") -> rrb.EyeControls3D:
+    """Eye controls that track the robot's base, starting behind it."""
+    start = np.asarray(trace.qpos[0, :3], dtype=float)
+    return rrb.EyeControls3D(
+        tracking_entity=f"/{prefix}world/robot/{FOLLOWED_BODY}", look_target=start,
+        position=start + np.asarray(EYE_OFFSET),
+    )
+
+
+def episode_blueprint(trace: EpisodeTrace) -> rrb.Blueprint:
+    """3-D scene (following the robot) on the left, velocity, reward terms and joint plots on the right."""
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Spatial3DView(name="robot and terrain", origin="/world"),
+            rrb.Vertical(
+                rrb.Spatial3DView(name="robot and terrain (follows the robot)", origin="/world",
+                                  eye_controls=follow_robot(trace)),
+                rrb.TextDocumentView(name="episode", origin="/description"),
+                row_shares=[5, 1],
+            ),
             rrb.Vertical(
                 rrb.TimeSeriesView(name="forward velocity (m/s)", origin="/plots/forward_velocity"),
                 rrb.TimeSeriesView(name="reward terms (weighted)", origin="/plots/reward_terms"),
@@ -43,6 +68,29 @@ def episode_blueprint() -> rrb.Blueprint:
                 ),
             ),
             column_shares=[3, 2],
+        ),
+        collapse_panels=True,
+    )
+
+
+def comparison_blueprint(traces: dict[str, EpisodeTrace]) -> rrb.Blueprint:
+    """One 3-D view per policy side by side (each following its robot), both velocities on one plot below."""
+    return rrb.Blueprint(
+        rrb.Vertical(
+            rrb.Horizontal(*(
+                rrb.Spatial3DView(name=f"{name} (follows the robot)", origin=f"/{name}/world",
+                                  eye_controls=follow_robot(trace, f"{name}/"))
+                for name, trace in traces.items()
+            )),
+            rrb.Horizontal(
+                rrb.TimeSeriesView(name="forward velocity (m/s), " + " and ".join(traces),
+                                   origin="/plots/forward_velocity"),
+                rrb.Tabs(*(rrb.TimeSeriesView(name=f"{name}: reward terms", origin=f"/{name}/plots/reward_terms")
+                           for name in traces)),
+                rrb.TextDocumentView(name="episodes", origin="/description"),
+                column_shares=[2, 2, 1],
+            ),
+            row_shares=[3, 2],
         ),
         collapse_panels=True,
     )
@@ -111,61 +159,76 @@ def _series(recording: rr.RecordingStream, entity: str, times: rr.TimeColumn, va
 def record_episode(
     path: Path, trace: EpisodeTrace, field: Heightfield, model: mujoco.MjModel, title: str, mesh_vertices: int
 ) -> Path:
-    """Write `trace` (an episode on `field`, simulated with `model`) to the Rerun file `path`."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(path.name + ".partial")
-    recording = rr.RecordingStream("quadrl", recording_id=title, send_properties=False)
-    try:
-        recording.save(str(temporary), default_blueprint=episode_blueprint())
-        _log_episode(recording, trace, field, model, title, mesh_vertices)
-        recording.flush()
-    except BaseException:
-        recording.disconnect()
-        temporary.unlink(missing_ok=True)  # no half-written recording is left behind
-        raise
-    recording.disconnect()
-    if not temporary.is_file():
-        raise RuntimeError(f"{temporary}: Rerun wrote no file")
-    temporary.replace(path)
-    return path
+    """Write `trace` (an episode on `field`, simulated with `model`) to the Rerun file `path`, named `title`."""
+
+    def log(recording: rr.RecordingStream) -> None:
+        _log_episode(recording, trace, field, model, mesh_vertices)
+        recording.log("description", rr.TextDocument(_describe(trace, title), media_type="text/markdown"),
+                      static=True)
+
+    return write_recording(path, recording_id=title, name=title, blueprint=episode_blueprint(trace), log=log)
+
+
+def record_comparison(
+    path: Path, traces: dict[str, EpisodeTrace], field: Heightfield, model: mujoco.MjModel, title: str,
+    mesh_vertices: int,
+) -> Path:
+    """Write episodes of several policies on the same level and seed (`{policy: trace}`) side by side."""
+    levels = {trace.level for trace in traces.values()}
+    if len(levels) != 1:
+        raise ValueError(f"side-by-side episodes must share one level, got {sorted(levels)}")
+
+    def log(recording: rr.RecordingStream) -> None:
+        for name, trace in traces.items():
+            _log_episode(recording, trace, field, model, mesh_vertices, prefix=f"{name}/")
+            _series(recording, f"plots/forward_velocity/{name}", rr.TimeColumn(TIMELINE, duration=trace.sim_time),
+                    trace.forward_velocity)
+        text = f"# {title}\n\n" + "\n\n".join(f"**{name}**: {_outcome(trace)}" for name, trace in traces.items())
+        recording.log("description", rr.TextDocument(text, media_type="text/markdown"), static=True)
+
+    return write_recording(path, recording_id=title, name=title, blueprint=comparison_blueprint(traces), log=log)
 
 
 def _log_episode(
-    recording: rr.RecordingStream, trace: EpisodeTrace, field: Heightfield, model: mujoco.MjModel, title: str,
-    mesh_vertices: int,
+    recording: rr.RecordingStream, trace: EpisodeTrace, field: Heightfield, model: mujoco.MjModel,
+    mesh_vertices: int, prefix: str = "",
 ) -> None:
-    recording.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-    recording.log("world/terrain", rr.Mesh3D(**heightfield_mesh(field, mesh_vertices)), static=True)
-    recording.log("description", rr.TextDocument(_describe(trace, title)), static=True)
+    recording.log(f"{prefix}world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    recording.log(f"{prefix}world/terrain", rr.Mesh3D(**heightfield_mesh(field, mesh_vertices)), static=True)
     times = rr.TimeColumn(TIMELINE, duration=trace.sim_time)
     positions, quaternions = body_poses(model, trace.qpos)
-    for k, body_path in enumerate(log_robot_shapes(recording, model)):
+    for k, body_path in enumerate(log_robot_shapes(recording, model, root=f"{prefix}world/robot")):
         recording.send_columns(
             body_path, indexes=[times],
             columns=rr.Transform3D.columns(translation=positions[:, k], quaternion=quaternions[:, k]),
         )
     for k, foot in enumerate(FOOT_NAMES):
         recording.send_columns(
-            f"world/feet/{foot}/force", indexes=[times],
+            f"{prefix}world/feet/{foot}/force", indexes=[times],
             columns=rr.Arrows3D.columns(
                 origins=trace.foot_position[:, k], vectors=trace.foot_force[:, k] * FORCE_ARROW_SCALE
             ),
         )
-        recording.log(f"world/feet/{foot}/trajectory", rr.LineStrips3D([trace.foot_position[:, k]], radii=0.004),
-                      static=True)
-    _series(recording, "plots/forward_velocity", times, trace.forward_velocity)
+        recording.log(f"{prefix}world/feet/{foot}/trajectory",
+                      rr.LineStrips3D([trace.foot_position[:, k]], radii=0.004), static=True)
+    if not prefix:
+        _series(recording, "plots/forward_velocity", times, trace.forward_velocity)
     for k, name in enumerate(trace.term_names):
-        _series(recording, f"plots/reward_terms/{name}", times, trace.terms[:, k])
+        _series(recording, f"{prefix}plots/reward_terms/{name}", times, trace.terms[:, k])
     for k, joint in enumerate(robot.ACTUATOR_NAMES):
-        _series(recording, f"plots/joint_torque/{joint}", times, trace.joint_torque[:, k])
-        _series(recording, f"plots/joint_position/{joint}", times, trace.joint_position[:, k])
+        _series(recording, f"{prefix}plots/joint_torque/{joint}", times, trace.joint_torque[:, k])
+        _series(recording, f"{prefix}plots/joint_position/{joint}", times, trace.joint_position[:, k])
+
+
+def _outcome(trace: EpisodeTrace) -> str:
+    outcome = "fell" if trace.fell else "walked the whole episode"
+    return (f"level `{trace.level}`: {outcome} after {trace.steps * trace.control_dt:.1f} s, "
+            f"{trace.summary['distance']:.1f} m forward at {trace.forward_velocity.mean():.2f} m/s on average.")
 
 
 def _describe(trace: EpisodeTrace, title: str) -> str:
-    outcome = "fell" if trace.fell else "walked the whole episode"
     return (
-        f"# {title}\n\nLevel `{trace.level}`: {outcome} after {trace.steps * trace.control_dt:.1f} s, "
-        f"{trace.summary['distance']:.1f} m forward at {trace.forward_velocity.mean():.2f} m/s on average.\n\n"
-        f"Arrows: ground reaction force on each foot ({FORCE_ARROW_SCALE * 1000:.0f} mm per N)."
+        f"# {title}\n\n{_outcome(trace)[0].upper()}{_outcome(trace)[1:]}\n\n"
+        f"Arrows: ground reaction force on each foot ({FORCE_ARROW_SCALE * 1000:.0f} mm per N). "
+        f"The 3-D view follows the robot's `{FOLLOWED_BODY}`."
     )

@@ -47,11 +47,12 @@ def write_recording(
     blueprint = fix_blueprint_ids(blueprint, recording_id)
     try:
         stream = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id, send_properties=False)
-        _save(stream, raw, blueprint)
-        stream.send_recording_name(name)
-        log(stream)
-        stream.flush()
-        stream.disconnect()
+        try:
+            stream.save(str(raw), default_blueprint=blueprint)
+            stream.send_recording_name(name)
+            log(stream)
+        finally:
+            stream.disconnect()  # flushes
         reader = rrc.RrdReader(raw)
         [data_store], [blueprint_store] = reader.recordings(), reader.blueprints()
         data_chunks = canonical_chunks(reader.stream(store=data_store))
@@ -64,10 +65,6 @@ def write_recording(
         raw.unlink(missing_ok=True)
         temporary.unlink(missing_ok=True)  # no half-written recording is left behind
     return path
-
-
-def _save(stream: rr.RecordingStream, path: Path, blueprint: rrb.Blueprint) -> None:
-    stream.save(str(path), default_blueprint=blueprint)
 
 
 def _write_chunks(path: Path, recording_id: str, data_chunks, blueprint_chunks) -> str:
