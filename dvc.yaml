@@ -26,6 +26,8 @@ stages:
       - pipeline/viz/__init__.py
       - pipeline/viz/meshes.py
       - pipeline/viz/recording.py
+      - pipeline/viz/rrd_bytes.py
+      - pipeline/viz/terrains.py
       - stages/common.py
       - stages/terrain.py
     params:
@@ -310,6 +312,8 @@ stages:
       - pipeline/viz/__init__.py
       - pipeline/viz/episode.py
       - pipeline/viz/meshes.py
+      - pipeline/viz/recording.py
+      - pipeline/viz/rrd_bytes.py
       - stages/common.py
       - stages/evaluate.py
     params:

@@ -59,10 +59,33 @@ def test_top_level_help_lists_the_evaluation_stages_and_tools():
 
 
 def test_record_refuses_an_unknown_policy_or_level(tiny_params_file: Path):
+    def words(output: str) -> str:  # the error sits in a box of wrapped lines
+        return " ".join(output.translate({ord(c): " " for c in "│╭╮╰╯─"}).split())
+
     result = runner.invoke(app, ["record", "--policy", "expert", "--level", "flat", "--params", str(tiny_params_file)])
-    assert result.exit_code == 2 and "--policy must be one of ['teacher', 'student']" in result.output
+    assert result.exit_code == 2 and "'expert' is not one of 'teacher', 'student'" in words(result.output)
     result = runner.invoke(app, ["record", "--policy", "teacher", "--level", "stairs", "--params", str(tiny_params_file)])
-    assert result.exit_code == 2 and "--level must be one of" in result.output and "stairs" in result.output
+    assert result.exit_code == 2 and "'stairs' is not one of 'flat'" in words(result.output)
+
+
+def test_record_offers_the_policies_and_levels_as_choices():
+    from pipeline.params import LEVEL_NAMES
+    from pipeline.runs.evaluate import POLICIES
+    from stages.record import Level, Policy
+
+    assert tuple(p.value for p in Policy) == POLICIES
+    assert tuple(level.value for level in Level) == LEVEL_NAMES
+    result = runner.invoke(app, ["record", "--help"])
+    assert "teacher|student" in result.output
+
+
+def test_record_loads_torch_only_when_it_runs():
+    import subprocess
+    import sys
+
+    code = "import sys, stages.record; print('torch' in sys.modules)"
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "False"
 
 
 def test_ablate_refuses_an_unknown_schedule_naming_the_key(tiny_params_file: Path, tmp_path: Path):

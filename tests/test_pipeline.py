@@ -70,7 +70,8 @@ def test_dvc_repro_runs_then_is_up_to_date(repo_copy: Path):
     for level in evaluation["teacher"].values():
         assert level["value_l2_error"] >= 0.0 and level["value_rmse"] ** 2 == pytest.approx(level["value_l2_error"])
     recordings = sorted((repo_copy / "data" / "recordings" / "evaluation").glob("*.rrd"))
-    assert len(recordings) == 8
+    assert [r.name for r in recordings if r.name.startswith("teacher_vs_student_")] == ["teacher_vs_student_hills_rough.rrd"]
+    assert len(recordings) == 9
     _run([str(BIN / "rerun"), "rrd", "verify", *map(str, recordings)], repo_copy)
     variants = sorted(path.name for path in (repo_copy / "data" / "ablate").iterdir())
     assert variants == ["adaptive-ent0.0-seed0", "adaptive-ent0.01-seed0", "fixed-ent0.0-seed0", "fixed-ent0.01-seed0"]
@@ -120,17 +121,16 @@ def _lock_outputs(repo: Path) -> dict[str, str]:
 
 
 def test_two_fresh_rebuilds_give_the_same_bytes(repo_copy: Path, tmp_path: Path):
-    """Same params and code, two clones in two folders: every output is the same bytes, except the declared
-    timing files (wall times) and the Rerun recordings, whose row and chunk ids Rerun 0.41 stamps with the
-    clock; those must hold the same content."""
+    """Same params and code, two clones in two folders: every output is the same bytes, the Rerun recordings
+    included (pipeline/viz/rrd_bytes.py), except the declared timing files (wall times)."""
     _run(["dvc", "repro"], repo_copy)
     other = _fresh_copy(tmp_path / "other")
     _run(["dvc", "repro"], other)
     first, second = _lock_outputs(repo_copy), _lock_outputs(other)
     assert set(first) == set(second)
-    set_aside = {path for path in first if path.startswith("reports/timing/") or path.startswith("data/recordings/")}
+    set_aside = {path for path in first if path.startswith("reports/timing/")}
+    assert any(path.startswith("data/recordings/") for path in first)
     differing = sorted(path for path in first if first[path] != second[path] and path not in set_aside)
     assert differing == [], f"outputs that differ between two fresh rebuilds: {differing}"
-    for recording in sorted((repo_copy / "data" / "recordings").rglob("*.rrd")):
-        twin = other / recording.relative_to(repo_copy)
-        _run([str(BIN / "rerun"), "rrd", "compare", "--unordered", str(recording), str(twin)], repo_copy)
+    recordings = sorted((repo_copy / "data" / "recordings").rglob("*.rrd"))
+    _run([str(BIN / "rerun"), "rrd", "verify", *map(str, recordings)], repo_copy)

@@ -1,4 +1,5 @@
-"""Rerun episode recordings: what the file holds, read back from it."""
+"""Rerun recordings: what the file holds, read back from it; names, blueprints, following the robot, the
+side-by-side recording, the terrain recording, and the same bytes from two writes."""
 
 import copy
 import subprocess
@@ -13,17 +14,34 @@ from pipeline import robot
 from pipeline.evaluation.trace import collect_traces
 from pipeline.scene import build_scene
 from pipeline.viz.contents import recording_contents
-from pipeline.viz.episode import FOOT_NAMES, record_episode
+from pipeline.viz.episode import FOOT_NAMES, record_comparison, record_episode
+from pipeline.viz.rrd_bytes import CRC_SEED, lz4_block_decompress, xxh32
+from pipeline.viz.terrains import record_terrains
+
+LEVEL = "steep_slopes"
+
+
+def _trace(terrains, action: float):  # noqa: F811
+    params = env_params(termination={"episode_length_s": 0.4})
+    return collect_traces(lambda obs: np.full((len(obs), 12), action), params, terrains, LEVEL, 1, seed=3)[0]
 
 
 @pytest.fixture(scope="module")
 def recorded(terrains, tmp_path_factory):  # noqa: F811
-    params = env_params(termination={"episode_length_s": 0.4})
-    trace = collect_traces(lambda obs: np.zeros((len(obs), 12)), params, terrains, "steep_slopes", 1, seed=3)[0]
+    trace = _trace(terrains, 0.0)
     path = tmp_path_factory.mktemp("rec") / "teacher_steep_slopes.rrd"
-    record_episode(path, trace, terrains.levels["steep_slopes"], build_scene(terrains.levels["steep_slopes"]),
+    record_episode(path, trace, terrains.levels[LEVEL], build_scene(terrains.levels[LEVEL]),
                    "teacher on steep_slopes", mesh_vertices=500)
     return path, trace
+
+
+@pytest.fixture(scope="module")
+def compared(terrains, tmp_path_factory):  # noqa: F811
+    traces = {"teacher": _trace(terrains, 0.0), "student": _trace(terrains, 0.2)}
+    path = tmp_path_factory.mktemp("cmp") / "teacher_vs_student_steep_slopes.rrd"
+    record_comparison(path, traces, terrains.levels[LEVEL], build_scene(terrains.levels[LEVEL]),
+                      "teacher vs student on steep_slopes", mesh_vertices=300)
+    return path, traces
 
 
 def test_recording_holds_terrain_bodies_forces_and_plots(recorded, terrains):  # noqa: F811
@@ -45,15 +63,96 @@ def test_recording_holds_terrain_bodies_forces_and_plots(recorded, terrains):  #
         assert entities[entity]["rows"] == trace.steps, entity
         assert entities[entity]["start_s"] == pytest.approx(trace.control_dt)
         assert entities[entity]["end_s"] == pytest.approx(trace.steps * trace.control_dt)
-    for static in ("/world/terrain", "/world/feet/FL/trajectory", "/world/robot/base/boxes"):
+    for static in ("/world/terrain", "/world/feet/FL/trajectory", "/world/robot/base/boxes", "/description"):
         assert static in entities and entities[static]["start_s"] is None, static
 
 
-def test_recording_carries_a_blueprint_and_is_small(recorded):
+def test_recording_carries_a_name_a_blueprint_and_is_small(recorded):
     path, _ = recorded
     contents = recording_contents(path)
+    assert contents["name"] == "teacher on steep_slopes" and contents["application_id"] == "quadrl"
     assert contents["blueprints"] == 1
+    assert contents["views"].count("3D") == 1 and "TimeSeries" in contents["views"]
     assert contents["bytes"] < 2_000_000
+
+
+def test_the_3d_view_follows_the_robot(recorded):
+    path, _ = recorded
+    assert recording_contents(path)["tracked"] == ["/world/robot/base"]
+    assert "/world/robot/base" in recording_contents(path)["entities"]
+
+
+def test_side_by_side_recording_holds_both_policies_and_one_velocity_plot(compared):
+    path, traces = compared
+    contents = recording_contents(path)
+    entities = contents["entities"]
+    assert contents["name"] == "teacher vs student on steep_slopes"
+    assert contents["tracked"] == ["/student/world/robot/base", "/teacher/world/robot/base"]
+    assert contents["views"].count("3D") == 2
+    for policy, trace in traces.items():
+        assert entities[f"/{policy}/world/robot/base"]["rows"] == trace.steps
+        assert entities[f"/plots/forward_velocity/{policy}"]["rows"] == trace.steps
+        assert f"/{policy}/world/terrain" in entities
+    assert not any(path.startswith("/world") for path in entities)
+
+
+def test_side_by_side_recording_refuses_two_levels(compared, terrains, tmp_path):  # noqa: F811
+    _, traces = compared
+    other = copy.copy(traces["student"])
+    other.level = "flat"
+    with pytest.raises(ValueError, match="one level"):
+        record_comparison(tmp_path / "x.rrd", {"teacher": traces["teacher"], "student": other},
+                          terrains.levels[LEVEL], build_scene(terrains.levels[LEVEL]), "x", mesh_vertices=100)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_terrain_recording_labels_each_strip_and_separates_the_splits(terrains, tmp_path):  # noqa: F811
+    levels = dict(terrains.levels)
+    path = record_terrains(tmp_path / "terrain.rrd", {"train": levels, "eval": levels}, "terrain-test", "terrains")
+    contents = recording_contents(path)
+    assert contents["name"] == "terrains" and contents["views"] == ["3D", "3D", "TextDocument"]
+    for split in ("train", "eval"):
+        assert {f"/terrain/{split}/{name}" for name in levels} | {f"/terrain/{split}/labels"} <= set(contents["entities"])
+    labels = [chunk for chunk in __import__("rerun.chunk").chunk.RrdReader(path).stream()
+              if chunk.entity_path == "/terrain/eval/labels"]
+    texts = labels[0].to_record_batch().column("Boxes3D:labels").to_pylist()[0]
+    assert texts == [f"{k}. {name}, eval" for k, name in enumerate(levels, start=1)]
+
+
+def test_two_writes_of_the_same_recording_are_the_same_bytes(recorded, terrains, tmp_path):  # noqa: F811
+    """The same episode written again, in this process and in another one, gives the same bytes."""
+    path, trace = recorded
+    again = record_episode(tmp_path / "again.rrd", trace, terrains.levels[LEVEL], build_scene(terrains.levels[LEVEL]),
+                           "teacher on steep_slopes", mesh_vertices=500)
+    assert again.read_bytes() == path.read_bytes()
+    script = (
+        "import sys, pickle\n"
+        "from pipeline.viz.episode import record_episode\n"
+        "from pipeline.scene import build_scene\n"
+        "trace, field, out = pickle.load(open(sys.argv[1], 'rb'))\n"
+        "record_episode(out, trace, field, build_scene(field), 'teacher on steep_slopes', mesh_vertices=500)\n"
+    )
+    import pickle
+
+    arguments = tmp_path / "arguments.pkl"
+    arguments.write_bytes(pickle.dumps((trace, terrains.levels[LEVEL], tmp_path / "other.rrd")))
+    subprocess.run([sys.executable, "-c", script, str(arguments)], check=True, cwd=Path(__file__).parents[1])
+    assert (tmp_path / "other.rrd").read_bytes() == path.read_bytes()
+
+
+def test_the_footer_checksum_is_rerun_s(recorded):
+    """The footer is rewritten, so its checksum is recomputed: it must match what Rerun itself checks."""
+    data = recorded[0].read_bytes()
+    offset, size, crc = __import__("struct").unpack("<QQI", data[-32:-12])
+    assert xxh32(data[offset:offset + size], CRC_SEED) == crc
+
+
+def test_xxh32_and_lz4_match_known_values():
+    assert xxh32(b"") == 0x02CC5D05 and xxh32(b"abc") == 0x32D153FF
+    assert xxh32(b"Nobody inspects the spammish repetition") == 0xE2293B2F
+    # literal "abc", then a match of 6 bytes at offset 3 (repeats "abc"), then literals "xyz12"
+    block = bytes([0x32]) + b"abc" + bytes([3, 0]) + bytes([0x50]) + b"xyz12"
+    assert lz4_block_decompress(block, 14) == b"abcabcabcxyz12"
 
 
 RERUN = Path(sys.executable).parent / "rerun"

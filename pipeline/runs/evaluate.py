@@ -18,9 +18,12 @@ from pipeline.reporting.tables import fmt, markdown_table, percent
 from pipeline.scene import build_scene
 from pipeline.terrain.store import TerrainSet, load_terrains
 from pipeline.timing import StageClock
-from pipeline.viz.episode import record_episode
+from pipeline.viz.episode import record_comparison, record_episode
 
 POLICIES = ("teacher", "student")
+COMPARISON_LEVEL = LEVEL_NAMES[-1]
+"""The level of the side-by-side recording `teacher_vs_student_<level>.rrd`: the hardest, where the two differ
+most. Both episodes are the first of the level, so they share the seed (the robot, the pushes)."""
 FOOT_NAMES = ("FL", "FR", "RL", "RR")
 
 
@@ -37,7 +40,7 @@ class EvaluateOutputs:
     timing: Path
     """Wall time and recording sizes (see pipeline/timing.py)."""
     recordings: Path | None
-    """Folder for `<policy>_<level>.rrd`; None: no recordings."""
+    """Folder for `<policy>_<level>.rrd` and `teacher_vs_student_<COMPARISON_LEVEL>.rrd`; None: no recordings."""
 
 
 def robot_mass(terrains: TerrainSet) -> float:
@@ -79,6 +82,10 @@ def recording_path(folder: Path, policy: str, level: str) -> Path:
     return Path(folder) / f"{policy}_{level}.rrd"
 
 
+def comparison_path(folder: Path, level: str) -> Path:
+    return Path(folder) / f"teacher_vs_student_{level}.rrd"
+
+
 def run(params: Params, teacher_dir: Path, student_dir: Path, terrain_dir: Path, outputs: EvaluateOutputs) -> dict:
     """Evaluate both policies on every level; write metrics, tables and (optionally) recordings."""
     torch.set_num_threads(1)  # beside the simulation threads on small machines (see pipeline/teacher/train.py)
@@ -93,18 +100,29 @@ def run(params: Params, teacher_dir: Path, student_dir: Path, terrain_dir: Path,
     sizes: dict[str, int] = {}
     if outputs.recordings is not None:
         outputs.recordings.mkdir(parents=True, exist_ok=True)  # a declared output, even with record: false
+    recording = outputs.recordings is not None and settings.record
+    compared: dict[str, EpisodeTrace] = {}
     for name in POLICIES:
         for level in LEVEL_NAMES:
             metrics, traces = evaluate_policy_on_level(
                 name, teacher, student_dir, params, terrains, level, settings.episodes
             )
             results[name][level] = metrics
-            if outputs.recordings is not None and settings.record:
+            if recording:
                 path = record_episode(
                     recording_path(outputs.recordings, name, level), traces[0], terrains.levels[level],
                     build_scene(terrains.levels[level]), f"{name} on {level}", settings.recording_mesh_vertices,
                 )
                 sizes[path.name] = path.stat().st_size
+                if level == COMPARISON_LEVEL:
+                    compared[name] = traces[0]
+    if recording:
+        field = terrains.levels[COMPARISON_LEVEL]
+        path = record_comparison(
+            comparison_path(outputs.recordings, COMPARISON_LEVEL), compared, field, build_scene(field),
+            f"{' vs '.join(compared)} on {COMPARISON_LEVEL}", settings.recording_mesh_vertices,
+        )
+        sizes[path.name] = path.stat().st_size
     atomic_write_text(outputs.metrics_json, json.dumps(results, indent=2) + "\n")
     table = metrics_frame(results)
     atomic_write_text(outputs.table_csv, table.to_csv(index=False))

@@ -3,15 +3,12 @@
 from dataclasses import dataclass
 from pathlib import Path
 
-from pipeline.files import atomic_path, ensure_writable
+from pipeline.files import ensure_writable
 from pipeline.params import TerrainParams
 from pipeline.terrain.generate import generate_terrains
 from pipeline.terrain.preview import save_level_preview
 from pipeline.terrain.store import save_terrains
-from pipeline.viz.recording import log_terrain, open_recording
-
-RECORDING_GAP = 2.0
-"""Gap between neighbouring levels laid side by side in the recording, metres."""
+from pipeline.viz.terrains import record_terrains
 
 
 @dataclass(frozen=True)
@@ -33,12 +30,6 @@ def run(params: TerrainParams, outputs: TerrainOutputs) -> dict:
     metadata = save_terrains(outputs.data_dir, params, splits)
     for name, field in splits["train"].items():
         save_level_preview(outputs.preview_dir / f"{name}.png", name, field)
-    with atomic_path(outputs.recording) as temporary:
-        recording = open_recording(temporary, recording_id=f"terrain-seed{params.seed}-eval{params.eval_seed}")
-        for split_index, (split, levels) in enumerate(splits.items()):
-            for level_index, (name, field) in enumerate(levels.items()):
-                offset = (level_index + split_index * len(levels)) * (params.width + RECORDING_GAP)
-                log_terrain(recording, f"terrain/{split}/{name}", field, offset_y=offset)
-        recording.flush()
-        recording.disconnect()
+    record_terrains(outputs.recording, splits, recording_id=f"terrain-seed{params.seed}-eval{params.eval_seed}",
+                    title=f"terrains: training (seed {params.seed}) and evaluation (seed {params.eval_seed})")
     return metadata

@@ -7,8 +7,9 @@ same recording in two processes and comparing the bytes, README "Same inputs, sa
 2. each `SetStoreInfo` message carries such a TUID too;
 3. the blueprint store gets a random recording id (`rec_<uuid>`), which the blueprint's messages, its
    activation command and the footer repeat;
-4. the footer's manifest (one Arrow table per store, LZ4-compressed) lists its columns in the order of a
-   Rust hash map, which is seeded per process; the footer ends with an xxh32 checksum of itself.
+4. the footer lists its manifests (one per store), and each manifest (an Arrow table, LZ4-compressed) its
+   columns, in the order of Rust hash maps, which are seeded per process; the footer ends with an xxh32
+   checksum of itself.
 
 Ids (1) are rewritten on the chunks before the file is written (`canonical_chunks`); ids (2) to (4) are
 rewritten on the written file (`canonical_file`). The view and container ids of a blueprint are fixed by
@@ -267,7 +268,7 @@ def _canonical_manifest(manifest: bytes) -> bytes:
 
 def canonical_file(data: bytes, renames: dict[str, str]) -> bytes:
     """`data` (a whole .rrd file) with fixed store-info ids, `renames` applied to store ids (each new id as
-    long as the old one), and a footer whose manifests list their columns in name order."""
+    long as the old one), and a footer with its manifests in store-id order, their columns in name order."""
     for old, new in renames.items():
         if len(old) != len(new):
             raise ValueError(f"store id {new!r} must be as long as {old!r}")
@@ -286,7 +287,8 @@ def canonical_file(data: bytes, renames: dict[str, str]) -> bytes:
                                                         (2, 1, bytes(8))])))
         elif kind == _END:
             footer_fields = _fields(body)
-            body = _encode([(n, w, _canonical_manifest(v) if n == 1 else v) for n, w, v in footer_fields])
+            manifests = sorted(_canonical_manifest(v) for n, _, v in footer_fields if n == 1)  # by store id first
+            body = _encode([(1, 2, m) for m in manifests] + [f for f in footer_fields if f[0] != 1])
             footer = (len(out) + 16, body)
         out += _MESSAGE_HEADER.pack(kind, len(body)) + body
         if kind == _END:
