@@ -9,6 +9,7 @@ from stages.params_tool import params
 from stages.record import record
 from stages.report import report
 from stages.rollouts import rollouts
+from stages.screenshot import screenshot
 from stages.student import student
 from stages.teacher import teacher
 from stages.terrain import terrain
@@ -28,6 +29,7 @@ app.command(help="Evaluate teacher and student on every level, with Rerun record
 app.command(help="Train and evaluate one teacher variant of the ablation matrix (stage `ablate`).")(ablate)
 app.command(help="Write reports/README.md from the stage outputs (stage `report`).")(report)
 app.command(help="Record one policy on one level as a Rerun file (a tool, not a stage).")(record)
+app.command(help="Screenshot a Rerun recording in the web viewer, headless (a tool, needs Chromium).")(screenshot)
 app.command(help="Print the validated, fully defaulted parameters.")(params)
 app.command(help="Benchmark simulation and PPO throughput (a tool, not a stage).")(bench)
 

@@ -36,26 +36,25 @@ FOOT_NAMES = ("FL", "FR", "RL", "RR")
 
 
 FOLLOWED_BODY = robot.BASE_BODY
-EYE_OFFSET = (-1.8, -2.4, 1.2)
-"""Where the eye starts, relative to the robot's first base position, m (behind, to the right, above)."""
 
 
-def follow_robot(trace: EpisodeTrace, prefix: str = "") -> rrb.EyeControls3D:
-    """Eye controls that track the robot's base, starting behind it."""
-    start = np.asarray(trace.qpos[0, :3], dtype=float)
-    return rrb.EyeControls3D(
-        tracking_entity=f"/{prefix}world/robot/{FOLLOWED_BODY}", look_target=start,
-        position=start + np.asarray(EYE_OFFSET),
-    )
+def follow_robot(prefix: str = "") -> rrb.EyeControls3D:
+    """Eye controls that keep the robot's base at the centre of the view, at every time.
+
+    Only the tracked entity is set: in the 0.41 web viewer an explicit eye `position` stays fixed while
+    the view turns towards the robot (measured with `quadrl screenshot` at t = 20 s on the 50 m
+    terrain: the robot was a dot in the distance); without one the eye moves with the robot.
+    """
+    return rrb.EyeControls3D(tracking_entity=f"/{prefix}world/robot/{FOLLOWED_BODY}")
 
 
-def episode_blueprint(trace: EpisodeTrace) -> rrb.Blueprint:
+def episode_blueprint() -> rrb.Blueprint:
     """3-D scene (following the robot) on the left, velocity, reward terms and joint plots on the right."""
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(
                 rrb.Spatial3DView(name="robot and terrain (follows the robot)", origin="/world",
-                                  eye_controls=follow_robot(trace)),
+                                  eye_controls=follow_robot()),
                 rrb.TextDocumentView(name="episode", origin="/description"),
                 row_shares=[5, 1],
             ),
@@ -79,8 +78,8 @@ def comparison_blueprint(traces: dict[str, EpisodeTrace]) -> rrb.Blueprint:
         rrb.Vertical(
             rrb.Horizontal(*(
                 rrb.Spatial3DView(name=f"{name} (follows the robot)", origin=f"/{name}/world",
-                                  eye_controls=follow_robot(trace, f"{name}/"))
-                for name, trace in traces.items()
+                                  eye_controls=follow_robot(f"{name}/"))
+                for name in traces
             )),
             rrb.Horizontal(
                 rrb.TimeSeriesView(name="forward velocity (m/s), " + " and ".join(traces),
@@ -166,7 +165,7 @@ def record_episode(
         recording.log("description", rr.TextDocument(_describe(trace, title), media_type="text/markdown"),
                       static=True)
 
-    return write_recording(path, recording_id=title, name=title, blueprint=episode_blueprint(trace), log=log)
+    return write_recording(path, recording_id=title, name=title, blueprint=episode_blueprint(), log=log)
 
 
 def record_comparison(
