@@ -21,7 +21,7 @@ def evaluate(
     table: Annotated[Path, typer.Option(help="Folder for metrics.csv, metrics.md and run.json.")] = Path(
         "reports/evaluation"
     ),
-    recordings: Annotated[Path, typer.Option(help="Folder for one Rerun file per policy and level.")] = Path(
+    recordings: Annotated[Path, typer.Option(help="Folder for one Rerun file per policy and level, and teacher_vs_student_<level>.rrd.")] = Path(
         "data/recordings/evaluation"
     ),
     timing: timing_option("evaluate") = Path("reports/timing/evaluate.json"),

@@ -3,8 +3,9 @@ viewer shows it, made without a display.
 
 It serves the recording with `rerun FILE --web-viewer` on local ports, opens the viewer in headless
 Chromium (Debian package `chromium`; WebGL on the SwiftShader software renderer), waits for the viewer
-to load and draw, and saves a screenshot over the Chrome DevTools protocol (`websockets`, installed with
-the project's dependencies).
+to load and draw, and saves a screenshot over the Chrome DevTools protocol. The protocol client is
+`websockets`, which MuJoCo's `mujoco-studio` brings into the environment (it is not a declared dependency:
+`pip install websockets` where it is missing).
 """
 
 import base64
@@ -58,7 +59,10 @@ def _wait_for_http(url: str, seconds: float) -> bytes:
 def screenshot(recording: Path, out: Path, width: int = 1600, height: int = 900, settle_s: float = 25.0) -> Path:
     """Save the web viewer's view of `recording` (its default blueprint) to the PNG `out`, `settle_s` seconds
     after the page started loading."""
-    from websockets.sync.client import connect  # only this tool needs it
+    try:
+        from websockets.sync.client import connect  # only this tool needs it
+    except ImportError:
+        raise ScreenshotError("the screenshot tool needs `websockets` (pip install websockets)") from None
 
     recording = Path(recording)
     if not recording.is_file():
