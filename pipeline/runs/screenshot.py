@@ -11,7 +11,9 @@ to load and draw, and saves a screenshot over the Chrome DevTools protocol. The 
 import base64
 import itertools
 import json
+import os
 import shutil
+import signal
 import socket
 import subprocess
 import sys
@@ -73,8 +75,8 @@ def screenshot(recording: Path, out: Path, width: int = 1600, height: int = 900,
     viewer = subprocess.Popen(
         [str(rerun) if rerun.is_file() else "rerun", str(recording), "--web-viewer", "--bind", "127.0.0.1",
          "--web-viewer-port", str(web_port), "--port", str(grpc_port), "--hide-welcome-screen"],
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-    )
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
+    )  # its own process group: `rerun` is a launcher whose viewer is a child process
     chromium = None
     try:
         _wait_for_http(f"http://127.0.0.1:{web_port}/", 30)
@@ -82,7 +84,7 @@ def screenshot(recording: Path, out: Path, width: int = 1600, height: int = 900,
             [browser, "--headless=new", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
              "--no-first-run", f"--window-size={width},{height}", f"--remote-debugging-port={debug_port}",
              "about:blank"],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
         )
         pages = json.loads(_wait_for_http(f"http://127.0.0.1:{debug_port}/json/list", 30))
         socket_url = next(page["webSocketDebuggerUrl"] for page in pages if page.get("type") == "page")
@@ -112,8 +114,18 @@ def screenshot(recording: Path, out: Path, width: int = 1600, height: int = 900,
     finally:
         for process in (chromium, viewer):
             if process is not None:
-                process.terminate()
-                try:
-                    process.wait(timeout=10)
-                except subprocess.TimeoutExpired:
-                    process.kill()
+                _stop_group(process)
+
+
+def _stop_group(process: subprocess.Popen) -> None:
+    """Stop `process` and every process it started (its own session)."""
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        try:
+            os.killpg(process.pid, sig)
+        except ProcessLookupError:
+            return
+        try:
+            process.wait(timeout=10)
+            return
+        except subprocess.TimeoutExpired:
+            continue
