@@ -2,12 +2,15 @@
 side-by-side recording, the terrain recording, and the same bytes from two writes."""
 
 import copy
+import pickle
+import struct
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+import rerun.chunk as rrc
 from env_fixtures import env_params, terrains  # noqa: F401
 
 from pipeline import robot
@@ -113,7 +116,7 @@ def test_terrain_recording_labels_each_strip_and_separates_the_splits(terrains, 
     assert contents["name"] == "terrains" and contents["views"] == ["3D", "3D", "TextDocument"]
     for split in ("train", "eval"):
         assert {f"/terrain/{split}/{name}" for name in levels} | {f"/terrain/{split}/labels"} <= set(contents["entities"])
-    labels = [chunk for chunk in __import__("rerun.chunk").chunk.RrdReader(path).stream()
+    labels = [chunk for chunk in rrc.RrdReader(path).stream()
               if chunk.entity_path == "/terrain/eval/labels"]
     texts = labels[0].to_record_batch().column("Boxes3D:labels").to_pylist()[0]
     assert texts == [f"{k}. {name}, eval" for k, name in enumerate(levels, start=1)]
@@ -132,8 +135,6 @@ def test_two_writes_of_the_same_recording_are_the_same_bytes(recorded, terrains,
         "trace, field, out = pickle.load(open(sys.argv[1], 'rb'))\n"
         "record_episode(out, trace, field, build_scene(field), 'teacher on steep_slopes', mesh_vertices=500)\n"
     )
-    import pickle
-
     arguments = tmp_path / "arguments.pkl"
     arguments.write_bytes(pickle.dumps((trace, terrains.levels[LEVEL], tmp_path / "other.rrd")))
     subprocess.run([sys.executable, "-c", script, str(arguments)], check=True, cwd=Path(__file__).parents[1])
@@ -143,7 +144,7 @@ def test_two_writes_of_the_same_recording_are_the_same_bytes(recorded, terrains,
 def test_the_footer_checksum_is_rerun_s(recorded):
     """The footer is rewritten, so its checksum is recomputed: it must match what Rerun itself checks."""
     data = recorded[0].read_bytes()
-    offset, size, crc = __import__("struct").unpack("<QQI", data[-32:-12])
+    offset, size, crc = struct.unpack("<QQI", data[-32:-12])
     assert xxh32(data[offset:offset + size], CRC_SEED) == crc
 
 
