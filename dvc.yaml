@@ -27,6 +27,8 @@ stages:
       - pipeline/viz/__init__.py
       - pipeline/viz/meshes.py
       - pipeline/viz/recording.py
+      - pipeline/viz/rrd_bytes.py
+      - pipeline/viz/terrains.py
       - stages/common.py
       - stages/terrain.py
     params:
@@ -307,6 +309,8 @@ stages:
       - pipeline/viz/__init__.py
       - pipeline/viz/episode.py
       - pipeline/viz/meshes.py
+      - pipeline/viz/recording.py
+      - pipeline/viz/rrd_bytes.py
       - stages/common.py
       - stages/evaluate.py
     params:

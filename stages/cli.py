@@ -25,6 +25,7 @@ COMMANDS = {
     "record": ("stages.record", "Record one policy on one level as a Rerun file (a tool, not a stage)."),
     "params": ("stages.params_tool", "Print the validated, fully defaulted parameters."),
     "bench": ("stages.bench", "Benchmark simulation and PPO throughput (a tool, not a stage)."),
+    "screenshot": ("stages.screenshot", "Screenshot a recording in Rerun's web viewer with headless Chromium (a tool, not a stage)."),
     "verify": ("stages.verify", "Check the outputs against a reference dvc.lock, timing files aside (a tool, not a stage)."),
 }
 """Command name -> (module defining a function of that name, one-line help), in the order `--help` lists them."""
