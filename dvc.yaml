@@ -326,14 +326,11 @@ stages:
       - reports/metrics.json:
           cache: false
   ablate:
-    matrix:
-      schedule: ${ablate.schedules}
-      ent_coef: ${ablate.ent_coefs}
-      seed: ${ablate.seeds}
-    cmd: quadrl ablate --params params.yaml --schedule ${item.schedule} --ent-coef ${item.ent_coef} --seed ${item.seed} --terrain data/terrain --out data/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed} --checkpoints data/checkpoints/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed} --timing reports/timing/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed}.json
+    cmd: quadrl ablate --params params.yaml --terrain data/terrain --out data/ablate --checkpoints data/checkpoints/ablate --timing reports/timing/ablate
     deps:
       - data/terrain
       - assets/go2.xml
+      - pipeline/cluster.py
       - pipeline/env/__init__.py
       - pipeline/env/command.py
       - pipeline/env/core.py
@@ -363,8 +360,10 @@ stages:
       - pipeline/robot.py
       - pipeline/runs/__init__.py
       - pipeline/runs/ablate.py
+      - pipeline/runs/ablate_grid.py
       - pipeline/scene.py
       - pipeline/seeds.py
+      - pipeline/sources.py
       - pipeline/teacher/__init__.py
       - pipeline/teacher/checkpoints.py
       - pipeline/teacher/guard.py
@@ -385,13 +384,14 @@ stages:
     params:
       - env
       - teacher
-      - ablate.total_timesteps
-      - ablate.eval_episodes
-      - ablate.eval_seed
+      - ablate
     outs:
-      - data/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed}
-      - reports/timing/ablate/${item.schedule}-ent${item.ent_coef}-seed${item.seed}.json:
+      # persist: finished variants stay between runs; the stage retrains only those whose config changed
+      - data/ablate:
+          persist: true
+      - reports/timing/ablate:
           cache: false
+          persist: true
   report:
     cmd: quadrl report --params params.yaml --reports reports --rollouts data/rollouts --ablation data/ablate
     deps:

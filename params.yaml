@@ -49,7 +49,8 @@ evaluate:
   seed: 30000
   episodes: 64
 ablate:
-  # dvc.yaml expands the ablation matrix from these three lists (one `ablate@...` stage per combination).
+  # One `ablate` stage trains the grid schedules x ent_coefs x seeds as Ray tasks; a finished variant whose
+  # configuration did not change is never retrained.
   schedules: [fixed, adaptive]
   ent_coefs: [0.0, 0.01]
   seeds: [0, 1]
@@ -57,3 +58,7 @@ ablate:
   eval_episodes: 8
   # Every variant is evaluated on the same episodes (level k: eval_seed + k).
   eval_seed: 40000
+  # CPU cores per variant (its simulation threads); variants at once = local_cpus // cpus_per_variant.
+  cpus_per_variant: 1
+  # CPU cores of the Ray instance started here when no --address / RAY_ADDRESS is given (null: all cores).
+  local_cpus: null

@@ -18,9 +18,9 @@ LAYERS = (
     ("env",),
     ("scene",),
     ("terrain",),
-    ("seeds", "timing"),
+    ("seeds", "timing", "cluster"),
     ("params", "robot"),
-    ("files", "hashing", "loading"),
+    ("files", "hashing", "loading", "sources"),
     ("errors",),
 )
 """Floors of `pipeline`, top to bottom (the README's layout section). A module may import its own package

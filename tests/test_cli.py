@@ -66,11 +66,13 @@ def test_record_refuses_an_unknown_policy_or_level(tiny_params_file: Path):
 
 
 def test_ablate_refuses_an_unknown_schedule_naming_the_key(tiny_params_file: Path, tmp_path: Path):
-    result = runner.invoke(app, ["ablate", "--schedule", "cosine", "--ent-coef", "0.0", "--seed", "0", "--out",
-                                 str(tmp_path / "v"), "--checkpoints", str(tmp_path / "c"), "--params",
-                                 str(tiny_params_file)])
+    raw = yaml.safe_load(tiny_params_file.read_text())
+    raw["ablate"]["schedules"] = ["fixed", "cosine"]
+    tiny_params_file.write_text(yaml.safe_dump(raw))
+    result = runner.invoke(app, ["ablate", "--out", str(tmp_path / "v"), "--checkpoints", str(tmp_path / "c"),
+                                 "--timing", str(tmp_path / "t"), "--params", str(tiny_params_file)])
     assert result.exit_code == 2
-    assert "teacher.ppo.schedule" in result.output and "cosine" in result.output
+    assert "ablate.schedules.1" in result.output and "cosine" in result.output
     assert not (tmp_path / "v").exists()
 
 

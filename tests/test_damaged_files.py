@@ -309,12 +309,12 @@ def _copied_summary(folder: Path) -> None:
 @pytest.mark.parametrize(("damage", "message"), [
     (lambda folder: (folder / "fixed-ent0.0-seed0" / "metrics.json").unlink(),
      r"fixed-ent0\.0-seed0/metrics\.json: missing \(the variant did not finish; "
-     r"rerun `dvc repro ablate@fixed-0\.0-0`\)"),
+     r"rerun `dvc repro ablate`\)"),
     (lambda folder: (folder / "adaptive-ent0.01-seed1" / "metrics.json").write_bytes(b"\xff"),
-     r"adaptive-ent0\.01-seed1/metrics\.json: not valid JSON .*rerun `dvc repro ablate@adaptive-0\.01-1`"),
+     r"adaptive-ent0\.01-seed1/metrics\.json: not valid JSON .*rerun `dvc repro ablate`"),
     (lambda folder: shutil.rmtree(folder / "adaptive-ent0.0-seed1"),
      r"no finished variant for \(schedule, ent_coef, seed\) \[\('adaptive', 0\.0, 1\)\]; rerun "
-     r"`dvc repro ablate@adaptive-0\.0-1`"),
+     r"`dvc repro ablate`"),
     (_copied_summary, r"fixed-ent0\.0-seed1/metrics\.json: holds the summary of variant 'fixed-ent0\.0-seed0'"),
 ], ids=["unfinished", "summary not UTF-8", "folder missing", "summary of another variant"])
 def test_an_expected_variant_that_did_not_finish_names_its_stage(ablation: Path, damage, message):

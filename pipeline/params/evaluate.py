@@ -24,8 +24,10 @@ class EvaluateParams(StrictModel):
 class AblateParams(StrictModel):
     """The teacher ablation matrix (stage `ablate`): schedule x entropy coefficient x seed.
 
-    `dvc.yaml` expands its matrix from `schedules`, `ent_coefs` and `seeds`; each variant is the default
-    teacher with those three values and the reduced budget below.
+    One DVC stage runs the whole grid `schedules` x `ent_coefs` x `seeds` as Ray tasks (`pipeline/runs/
+    ablate_grid.py`); each variant is the default teacher with those three values and the reduced budget
+    below. The two placement settings (`cpus_per_variant`, `local_cpus`) decide where and how many at once,
+    never what a variant computes, so changing them retrains nothing.
     """
 
     schedules: tuple[Literal["fixed", "linear", "adaptive"], ...] = ("fixed", "adaptive")
@@ -40,6 +42,12 @@ class AblateParams(StrictModel):
     """Episodes per level when each variant is evaluated."""
     eval_seed: int = Field(40_000, ge=0)
     """Seed of the variants' evaluation episodes (level k: this + k), the same episodes for every variant."""
+    cpus_per_variant: int = Field(1, ge=1, le=64)
+    """CPU cores each variant reserves on its Ray node (a count). The variant's simulation threads
+    (`env.num_threads`) are set to it; torch stays at one thread (see `pipeline/runs/ablate_grid.py`)."""
+    local_cpus: int | None = Field(None, ge=1, le=1024)
+    """CPU cores of the Ray instance started on this machine when no cluster address is given (a count; null:
+    all of this machine's cores). floor(local_cpus / cpus_per_variant) variants run at once."""
 
     @model_validator(mode="after")
     def _non_empty_and_distinct(self) -> Self:
@@ -51,4 +59,7 @@ class AblateParams(StrictModel):
                 raise ValueError(f"{name} lists a value twice: {list(values)}")
         if any(value < 0 for value in self.ent_coefs) or any(value < 0 for value in self.seeds):
             raise ValueError("ent_coefs and seeds must be >= 0")
+        if self.local_cpus is not None and self.local_cpus < self.cpus_per_variant:
+            raise ValueError(f"ablate.local_cpus ({self.local_cpus}) is less than ablate.cpus_per_variant "
+                             f"({self.cpus_per_variant}): no variant would fit on the local Ray instance")
         return self

@@ -7,7 +7,7 @@ import pandas as pd
 
 from pipeline.params import LEVEL_NAMES
 from pipeline.reporting.inputs import read_json
-from pipeline.teacher.variants import SUMMARY_FILE, variant_name, variant_stage
+from pipeline.teacher.variants import GRID_FILE, SUMMARY_FILE, variant_name, variant_stage
 from pipeline.teacher.train import read_log
 from pipeline.errors import PipelineError
 
@@ -39,25 +39,44 @@ def _run_row(variant: Path, rerun: str) -> dict:
             "hardest_level_distance": distances[-1], "mean_distance": float(np.mean(distances))}
 
 
+def _grid_variants(folder: Path) -> list[dict] | None:
+    """The variants of `folder/grid.json` (the `ablate` stage's index of its current grid), None without one."""
+    path = folder / GRID_FILE
+    if not path.exists():
+        return None
+    index = read_json(path, ("variants",), AblationError, "rerun `dvc repro ablate`", "rerun `dvc repro ablate`")
+    variants = index["variants"]
+    if not isinstance(variants, list) or not all(isinstance(v, dict) and {"variant", "schedule", "ent_coef", "seed"}
+                                                 <= set(v) for v in variants):
+        raise AblationError(f"{path}: not an index of variants; rerun `dvc repro ablate`")
+    return variants
+
+
 def load_runs(folder: Path, expected: list[tuple[str, float, int]] | None = None) -> pd.DataFrame:
     """One row per variant under `folder` (each variant's folder holds metrics.json from `quadrl ablate`).
 
     With `expected` (schedule, ent_coef, seed) combinations, only their folders are read, by the names
     `variant_name` gives them; any other folder (a backup copy, a variant of a larger matrix, an unfinished
-    leftover) is ignored. A missing or unfinished expected variant is an error naming the stage to rerun.
-    Without `expected`, every folder is read.
+    leftover) is ignored. A missing or unfinished expected variant is an error naming the stage to rerun, and
+    so is one that the stage's index of its current grid (`grid.json`, when present) does not list.
+    Without `expected`, the variants `grid.json` lists are read, or every folder when there is no index.
     """
     folder = Path(folder)
     if not folder.is_dir():
         raise AblationError(f"{folder}: no ablation folder (run the `ablate` stage first)")
+    grid = _grid_variants(folder)
+    if expected is None and grid is not None:
+        expected = [(entry["schedule"], entry["ent_coef"], entry["seed"]) for entry in grid]
     if expected is None:
         rows = [_run_row(path, "rerun `dvc repro`") for path in sorted(p for p in folder.iterdir() if p.is_dir())]
         if not rows:
             raise AblationError(f"{folder}: no variant folders")
         return pd.DataFrame(rows)
-    missing = [combo for combo in expected if not (folder / variant_name(*combo)).is_dir()]
+    listed = None if grid is None else {entry["variant"] for entry in grid}
+    missing = [combo for combo in expected if not (folder / variant_name(*combo)).is_dir()
+               or (listed is not None and variant_name(*combo) not in listed)]
     if missing:
-        stages = " ".join(variant_stage(*combo) for combo in missing)
+        stages = " ".join(sorted({variant_stage(*combo) for combo in missing}))
         raise AblationError(f"{folder}: no finished variant for (schedule, ent_coef, seed) {missing}; rerun "
                             f"`dvc repro {stages}`")
     rows = []

@@ -1,4 +1,6 @@
-"""The work of the `ablate` stage: train one teacher variant at the reduced budget, evaluate, summarize."""
+"""One variant of the `ablate` stage: train one teacher variant at the reduced budget, evaluate, summarize.
+
+`pipeline/runs/ablate_grid.py` runs this for every variant of the grid, as Ray tasks."""
 
 import json
 from pathlib import Path
@@ -16,7 +18,7 @@ from pipeline.terrain.store import load_terrains
 from pipeline.timing import StageClock
 
 
-def run(
+def run_variant(
     params: Params, schedule: str, ent_coef: float, seed: int, terrain_dir: Path, out: Path, checkpoints: Path,
     timing: Path,
 ) -> dict:

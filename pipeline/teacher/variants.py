@@ -5,6 +5,10 @@ A variant is the default teacher with its learning rate schedule, entropy coeffi
 over `SMOOTHING` PPO iterations, so one lucky batch does not count as a peak) and the value loss at the end.
 """
 
+import hashlib
+import itertools
+import json
+
 import numpy as np
 
 from pipeline.params import Params, validate_params
@@ -13,6 +17,13 @@ SMOOTHING = 10
 """PPO iterations averaged for peak and final return and final value loss."""
 SUMMARY_FILE = "metrics.json"
 """A variant's summary, in its output folder."""
+CONFIG_FILE = "config.json"
+"""A variant's config record, in its output folder, written last: what it was trained from (see
+`variant_config`). A folder whose record matches the current one and that holds a summary is finished."""
+GRID_FILE = "grid.json"
+"""In the ablation folder: the variants of the current grid (folders not listed are leftovers)."""
+ABLATE_STAGE = "ablate"
+"""The `dvc.yaml` stage that trains the whole grid."""
 
 
 def variant_name(schedule: str, ent_coef: float, seed: int) -> str:
@@ -21,16 +32,53 @@ def variant_name(schedule: str, ent_coef: float, seed: int) -> str:
 
 
 def variant_stage(schedule: str, ent_coef: float, seed: int) -> str:
-    """The `dvc.yaml` stage that trains the variant (DVC names a matrix stage by its values)."""
-    return f"ablate@{schedule}-{ent_coef}-{seed}"
+    """The `dvc.yaml` stage that trains the variant: one stage, `ablate`, trains every variant of the grid
+    (and skips the finished ones)."""
+    return ABLATE_STAGE
+
+
+def variant_grid(params: Params) -> list[tuple[str, float, int]]:
+    """The (schedule, ent_coef, seed) of every variant: `ablate.schedules` x `ablate.ent_coefs` x
+    `ablate.seeds`, in that order."""
+    settings = params.ablate
+    return list(itertools.product(settings.schedules, settings.ent_coefs, settings.seeds))
 
 
 def variant_params(params: Params, schedule: str, ent_coef: float, seed: int) -> Params:
-    """`params` with the variant's teacher settings (validated like any params file)."""
+    """`params` with the variant's teacher settings and its simulation threads, `ablate.cpus_per_variant`
+    (validated like any params file)."""
     raw = params.model_dump(mode="json")
     raw["teacher"]["ppo"].update(schedule=schedule, ent_coef=ent_coef)
     raw["teacher"].update(seed=seed, total_timesteps=params.ablate.total_timesteps)
+    raw["env"]["num_threads"] = params.ablate.cpus_per_variant
     return validate_params(raw, f"ablation variant {variant_name(schedule, ent_coef, seed)}")
+
+
+def variant_config(params: Params, schedule: str, ent_coef: float, seed: int, terrain_files: dict,
+                   code: str) -> dict:
+    """A variant's config record: every setting its training and evaluation read (the effective `env` and
+    `teacher` sections, the budget and evaluation settings of `ablate`), the hashes of the terrain files, and
+    the fingerprint of the code (`pipeline.sources.source_fingerprint`). Two runs with equal records write
+    equal outputs; a finished variant is retrained only when its record changes."""
+    variant = variant_params(params, schedule, ent_coef, seed)
+    settings = params.ablate
+    return {
+        "variant": variant_name(schedule, ent_coef, seed),
+        "params": {
+            "env": variant.env.model_dump(mode="json"),
+            "teacher": variant.teacher.model_dump(mode="json"),
+            "ablate": {"total_timesteps": settings.total_timesteps, "eval_episodes": settings.eval_episodes,
+                       "eval_seed": settings.eval_seed},
+        },
+        "terrain": terrain_files,
+        "code": code,
+    }
+
+
+def config_digest(config: dict) -> str:
+    """SHA-256 (hex, 16 chars) of a config record's canonical JSON."""
+    text = json.dumps(config, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def smoothed(values: np.ndarray, window: int = SMOOTHING) -> np.ndarray:

@@ -1,0 +1,164 @@
+"""The `ablate` stage: every variant of the grid as a Ray task, skipping the finished ones.
+
+The grid is `ablate.schedules` x `ablate.ent_coefs` x `ablate.seeds` (`variant_grid`). A variant's folder
+`<out>/<variant>/` is finished when its config record (`config.json`, written last) equals the current one
+and it holds its summary; such a variant is skipped. Every other variant is trained as a task reserving
+`ablate.cpus_per_variant` cores, on a Ray instance started here or on the cluster at `address` /
+`$RAY_ADDRESS`.
+
+Placement never changes a result. A task gets the terrain files and the params from the driver (no shared
+file system needed), runs with `ablate.cpus_per_variant` simulation threads (MuJoCo's batch is
+bit-identical at any thread count) and one torch thread (more would change summation order, and the
+result, with the core count of the node), trains into a scratch folder and sends the files back; the driver
+writes them. Only the variant's timing file says where it ran (host, CPU, Ray node).
+
+The driver writes `<out>/grid.json`, the index of the current grid; folders of variants no longer in the
+grid stay (persisted, so a seed that comes back is not retrained) and are not read by the report.
+"""
+
+import json
+import shutil
+import tempfile
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from pipeline.cluster import connect, node_description, put, run_tasks
+from pipeline.files import atomic_write_text, ensure_writable
+from pipeline.params import Params, validate_params
+from pipeline.robot import ASSET_PATH
+from pipeline.runs.ablate import run_variant
+from pipeline.sources import source_fingerprint
+from pipeline.teacher.variants import (
+    CONFIG_FILE, GRID_FILE, SUMMARY_FILE, config_digest, variant_config, variant_grid, variant_name,
+)
+from pipeline.terrain.store import read_metadata
+
+VARIANT_CODE = "pipeline.runs.ablate"
+"""The module whose imports make up a variant's code fingerprint."""
+
+
+@dataclass(frozen=True)
+class GridOutputs:
+    out: Path
+    """`<variant>/` folders (model, training.csv, metrics.json, config.json) and grid.json."""
+    checkpoints: Path
+    """`<variant>/` resumable checkpoints, on the node that trains it."""
+    timing: Path
+    """`<variant>.json`: wall times and where the variant ran."""
+
+
+@dataclass(frozen=True)
+class PlannedVariant:
+    combo: tuple[str, float, int]
+    name: str
+    config: dict
+    finished: bool
+
+
+def read_config(folder: Path) -> dict | None:
+    """A variant folder's config record, or None when it has none, an unreadable one, or no summary."""
+    try:
+        record = json.loads((folder / CONFIG_FILE).read_text())
+    except (OSError, ValueError):
+        return None
+    return record if isinstance(record, dict) and (folder / SUMMARY_FILE).is_file() else None
+
+
+def plan(params: Params, out: Path, terrain_files: dict, code: str) -> list[PlannedVariant]:
+    """Every variant of the grid with its config record, and whether its folder already holds it finished."""
+    planned = []
+    for combo in variant_grid(params):
+        name, config = variant_name(*combo), variant_config(params, *combo, terrain_files, code)
+        planned.append(PlannedVariant(combo, name, config, read_config(Path(out) / name) == config))
+    return planned
+
+
+def run(params: Params, terrain_dir: Path, outputs: GridOutputs, address: str | None = None,
+        log: Callable[[str], None] = print) -> dict:
+    """Train every unfinished variant of the grid; write grid.json. Returns the names trained and skipped."""
+    out = Path(outputs.out)
+    terrain_files = read_metadata(terrain_dir)["files"]
+    planned = plan(params, out, terrain_files, source_fingerprint(VARIANT_CODE, [ASSET_PATH]))
+    ensure_writable(folders=(out, outputs.checkpoints, outputs.timing))
+    todo = [variant for variant in planned if not variant.finished]
+    skipped = [variant.name for variant in planned if variant.finished]
+    if skipped:
+        log(f"ablate: {len(skipped)} finished variant(s) with an unchanged configuration kept: {', '.join(skipped)}")
+    if todo:
+        cpus = params.ablate.cpus_per_variant
+        with connect(address, params.ablate.local_cpus, cpus) as cluster:
+            log(f"ablate: training {len(todo)} variant(s) on {cluster.describe()}, {cpus} CPU(s) each")
+            terrain = put(_read_folder(Path(terrain_dir)))
+            raw = params.model_dump(mode="json")
+            arguments = [(raw, variant.combo, terrain, str(Path(outputs.checkpoints).resolve() / variant.name))
+                         for variant in todo]
+            for index, result in run_tasks(train_variant, arguments, cpus):
+                variant = todo[index]
+                _publish(out / variant.name, result["files"], variant.config)
+                atomic_write_text(Path(outputs.timing) / f"{variant.name}.json",
+                                  json.dumps({**result["timing"], **result["node"], "cpus": cpus}, indent=2) + "\n")
+                summary = result["summary"]
+                log(f"ablate {variant.name}: {summary['timesteps']} steps in "
+                    f"{result['timing']['wall_time_s'] / 60:.1f} min on {result['node']['host']} "
+                    f"(node {result['node']['ray_node_id'][:8]}), final return {summary['final_return']:.1f}")
+    write_grid(out, planned)
+    return {"trained": [variant.name for variant in todo], "skipped": skipped}
+
+
+def write_grid(out: Path, planned: list[PlannedVariant]) -> None:
+    """`out/grid.json`: the current grid's variants with their config digests (no times, no hosts)."""
+    index = {"variants": [{"variant": v.name, "schedule": v.combo[0], "ent_coef": v.combo[1], "seed": v.combo[2],
+                           "config": config_digest(v.config)} for v in planned]}
+    atomic_write_text(Path(out) / GRID_FILE, json.dumps(index, indent=2) + "\n")
+
+
+def train_variant(raw_params: dict, combo: tuple[str, float, int], terrain: dict[str, bytes],
+                  checkpoints: str) -> dict:
+    """One Ray task: train and evaluate one variant in a scratch folder; return its files, summary, timing
+    and the node it ran on."""
+    import torch
+
+    torch.set_num_threads(1)  # placement-independent results; the simulation threads use the task's share
+    params = validate_params(raw_params, "the ablation's params")
+    with tempfile.TemporaryDirectory(prefix="quadrl-ablate-") as scratch:
+        terrain_dir, out, timing = Path(scratch) / "terrain", Path(scratch) / "out", Path(scratch) / "timing.json"
+        _write_folder(terrain_dir, terrain)
+        summary = run_variant(params, *combo, terrain_dir, out, _checkpoint_folder(checkpoints, scratch), timing)
+        summary.pop("timing")
+        return {"files": _read_folder(out), "summary": summary, "timing": json.loads(timing.read_text()),
+                "node": node_description()}
+
+
+def _checkpoint_folder(path: str, scratch: str) -> Path:
+    """The driver's checkpoint folder where this node can write it (the driver's machine, a shared file
+    system), else one in the scratch folder (a remote node: a killed run starts over there)."""
+    try:
+        Path(path).mkdir(parents=True, exist_ok=True)
+        return Path(path)
+    except OSError:
+        return Path(scratch) / "checkpoints"
+
+
+def _read_folder(folder: Path) -> dict[str, bytes]:
+    return {path.relative_to(folder).as_posix(): path.read_bytes() for path in sorted(folder.rglob("*"))
+            if path.is_file()}
+
+
+def _write_folder(folder: Path, files: dict[str, bytes]) -> None:
+    for relative, content in files.items():
+        (folder / relative).parent.mkdir(parents=True, exist_ok=True)
+        (folder / relative).write_bytes(content)
+
+
+def _publish(folder: Path, files: dict[str, bytes], config: dict) -> None:
+    """Replace `folder` by `files` plus the config record (written last, in a hidden folder renamed into
+    place, so a killed driver leaves either the old folder or the new one, never a mix)."""
+    staging = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}."))
+    try:
+        _write_folder(staging, files)
+        (staging / CONFIG_FILE).write_text(json.dumps(config, indent=2, sort_keys=True) + "\n")
+        shutil.rmtree(folder, ignore_errors=True)
+        staging.rename(folder)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
