@@ -3,6 +3,7 @@ real two-node Ray cluster over loopback whose results equal a local run's byte f
 
 import json
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -123,8 +124,6 @@ def test_a_local_run_trains_every_variant_and_records_where(local_run):
 
 
 def test_a_finished_variant_is_not_rerun_and_a_new_seed_trains_alone(local_run, tiny_terrain: Path, tmp_path: Path):
-    import shutil
-
     source, _ = local_run
     shutil.copytree(source, tmp_path / "copy")  # keep the module's run as it is for the two-node comparison
     root = tmp_path / "copy"
@@ -216,6 +215,7 @@ def test_two_nodes_over_loopback_give_the_local_results(local_run, tiny_terrain:
     finally:
         for node in reversed(nodes):
             _stop(node)
+        shutil.rmtree(temp_dir, ignore_errors=True)
     print(f"two-node cluster: started, ran the tiny grid and stopped in {time.monotonic() - started:.1f} s")
     assert sorted(result["trained"]) == sorted(VARIANTS)
     placed = {json.loads((tmp_path / "timing" / f"{variant}.json").read_text())["ray_node_id"] for variant in VARIANTS}

@@ -72,7 +72,7 @@ def test_dvc_repro_runs_then_is_up_to_date(repo_copy: Path):
     recordings = sorted((repo_copy / "data" / "recordings" / "evaluation").glob("*.rrd"))
     assert len(recordings) == 8
     _run([str(BIN / "rerun"), "rrd", "verify", *map(str, recordings)], repo_copy)
-    variants = sorted(path.name for path in (repo_copy / "data" / "ablate").iterdir())
+    variants = sorted(path.name for path in (repo_copy / "data" / "ablate").iterdir() if path.is_dir())
     assert variants == ["adaptive-ent0.0-seed0", "adaptive-ent0.01-seed0", "fixed-ent0.0-seed0", "fixed-ent0.01-seed0"]
     readme = (repo_copy / "reports" / "README.md").read_text()
     for heading in ("## What was run", "## Teacher and student per level", "## Ablation", "## The seed document's claims"):
