@@ -8,10 +8,13 @@ arguments only, wherever a task lands.
 
 import os
 import platform
+import shutil
 import socket
+import tempfile
 from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
+from pathlib import Path
 
 from pipeline.errors import PipelineError
 
@@ -128,3 +131,34 @@ def cpu_model() -> str:
     except OSError:
         pass
     return platform.processor() or platform.machine() or "unknown"
+
+
+def pack_folder(folder: Path) -> dict[str, bytes]:
+    """Every file under `folder` by its relative path: how inputs and results travel between the driver and
+    a task on another node (no shared file system needed)."""
+    folder = Path(folder)
+    return {path.relative_to(folder).as_posix(): path.read_bytes() for path in sorted(folder.rglob("*"))
+            if path.is_file()}
+
+
+def unpack_folder(files: dict[str, bytes], folder: Path) -> Path:
+    """Write what `pack_folder` read into `folder`; returns `folder`."""
+    folder = Path(folder)
+    for relative, content in files.items():
+        (folder / relative).parent.mkdir(parents=True, exist_ok=True)
+        (folder / relative).write_bytes(content)
+    return folder
+
+
+def publish_folder(folder: Path, files: dict[str, bytes]) -> None:
+    """Replace `folder` by `files`, written into a hidden folder beside it and renamed into place, so a killed
+    driver leaves the old folder or the new one, never a mix (a leftover `.<name>.*` folder is garbage)."""
+    folder = Path(folder)
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}."))
+    try:
+        unpack_folder(files, staging)
+        shutil.rmtree(folder, ignore_errors=True)
+        staging.rename(folder)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)

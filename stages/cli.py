@@ -10,6 +10,7 @@ from stages.record import record
 from stages.report import report
 from stages.rollouts import rollouts
 from stages.student import student
+from stages.student_sweep import student_sweep
 from stages.teacher import teacher
 from stages.terrain import terrain
 
@@ -30,6 +31,7 @@ app.command(help="Write reports/README.md from the stage outputs (stage `report`
 app.command(help="Record one policy on one level as a Rerun file (a tool, not a stage).")(record)
 app.command(help="Print the validated, fully defaulted parameters.")(params)
 app.command(help="Benchmark simulation and PPO throughput (a tool, not a stage).")(bench)
+app.command("student-sweep", help="Train the student for several seeds as Ray tasks (a tool, not a stage).")(student_sweep)
 
 if __name__ == "__main__":
     app()

@@ -102,6 +102,18 @@ def test_dvc_exp_run_temp_with_a_set_param(repo_copy: Path):
     assert (repo_copy / "params.yaml").read_text() == before  # --temp leaves the workspace alone
 
 
+def test_an_experiment_with_more_seeds_trains_only_the_new_variants(repo_copy: Path):
+    """`dvc exp run -S ablate.seeds=[0,1]`: the `ablate` stage reruns (its params changed), keeps the four
+    finished seed-0 variants (its output folder persists) and trains the four seed-1 ones."""
+    _run(["dvc", "repro"], repo_copy)
+    _run(["git", "-c", "user.email=t@t", "-c", "user.name=t", "add", "-A"], repo_copy)
+    _run(["git", "-c", "user.email=t@t", "-c", "user.name=t", "commit", "-qm", "results", "--allow-empty"], repo_copy)
+    output = _run(["dvc", "exp", "run", "--temp", "-n", "two-seeds", "-S", "ablate.seeds=[0,1]"], repo_copy)
+    ran = sorted({line.split("'")[1] for line in output.splitlines() if line.startswith("Running stage")})
+    assert ran == ["ablate", "report"], output
+    assert "ablate: 4 variant(s) trained, 4 kept" in output, output
+
+
 def test_an_evaluate_only_experiment_reruns_only_evaluate_and_report(repo_copy: Path):
     """Checkpoints are scratch, not outputs: a temporary workspace restores every declared output from the
     cache, so only the stages whose params changed run."""

@@ -17,13 +17,12 @@ grid stay (persisted, so a seed that comes back is not retrained) and are not re
 """
 
 import json
-import shutil
 import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from pipeline.cluster import connect, node_description, put, run_tasks
+from pipeline.cluster import connect, node_description, pack_folder, publish_folder, put, run_tasks, unpack_folder
 from pipeline.files import atomic_write_text, ensure_writable
 from pipeline.params import Params, validate_params
 from pipeline.robot import ASSET_PATH
@@ -89,7 +88,7 @@ def run(params: Params, terrain_dir: Path, outputs: GridOutputs, address: str | 
         cpus = params.ablate.cpus_per_variant
         with connect(address, params.ablate.local_cpus, cpus) as cluster:
             log(f"ablate: training {len(todo)} variant(s) on {cluster.describe()}, {cpus} CPU(s) each")
-            terrain = put(_read_folder(Path(terrain_dir)))
+            terrain = put(pack_folder(Path(terrain_dir)))
             raw = params.model_dump(mode="json")
             arguments = [(raw, variant.combo, terrain, str(Path(outputs.checkpoints).resolve() / variant.name))
                          for variant in todo]
@@ -123,10 +122,10 @@ def train_variant(raw_params: dict, combo: tuple[str, float, int], terrain: dict
     params = validate_params(raw_params, "the ablation's params")
     with tempfile.TemporaryDirectory(prefix="quadrl-ablate-") as scratch:
         terrain_dir, out, timing = Path(scratch) / "terrain", Path(scratch) / "out", Path(scratch) / "timing.json"
-        _write_folder(terrain_dir, terrain)
+        unpack_folder(terrain, terrain_dir)
         summary = run_variant(params, *combo, terrain_dir, out, _checkpoint_folder(checkpoints, scratch), timing)
         summary.pop("timing")
-        return {"files": _read_folder(out), "summary": summary, "timing": json.loads(timing.read_text()),
+        return {"files": pack_folder(out), "summary": summary, "timing": json.loads(timing.read_text()),
                 "node": node_description()}
 
 
@@ -140,25 +139,7 @@ def _checkpoint_folder(path: str, scratch: str) -> Path:
         return Path(scratch) / "checkpoints"
 
 
-def _read_folder(folder: Path) -> dict[str, bytes]:
-    return {path.relative_to(folder).as_posix(): path.read_bytes() for path in sorted(folder.rglob("*"))
-            if path.is_file()}
-
-
-def _write_folder(folder: Path, files: dict[str, bytes]) -> None:
-    for relative, content in files.items():
-        (folder / relative).parent.mkdir(parents=True, exist_ok=True)
-        (folder / relative).write_bytes(content)
-
-
 def _publish(folder: Path, files: dict[str, bytes], config: dict) -> None:
-    """Replace `folder` by `files` plus the config record (written last, in a hidden folder renamed into
-    place, so a killed driver leaves either the old folder or the new one, never a mix)."""
-    staging = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}."))
-    try:
-        _write_folder(staging, files)
-        (staging / CONFIG_FILE).write_text(json.dumps(config, indent=2, sort_keys=True) + "\n")
-        shutil.rmtree(folder, ignore_errors=True)
-        staging.rename(folder)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
+    """The variant's folder: its files and its config record (the record is what marks it finished)."""
+    record = (json.dumps(config, indent=2, sort_keys=True) + "\n").encode()
+    publish_folder(folder, {**files, CONFIG_FILE: record})
