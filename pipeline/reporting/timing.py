@@ -27,8 +27,10 @@ def timing_summary(folder: Path) -> str:
     variants = sorted((folder / "ablate").glob("*.json")) if (folder / "ablate").is_dir() else []
     ablate = [read_timing(path).get("wall_time_s") for path in variants]
     total = sum(value for value in ablate if isinstance(value, (int, float)))
-    rows.append(["ablate", f"{len(variants)} variants, one after another", _minutes(total) if variants else "–"])
-    rows += [[f"ablate@{path.stem}", "", _minutes(seconds)] for path, seconds in zip(variants, ablate, strict=True)]
+    rows.append(["ablate", f"{len(variants)} variants as Ray tasks (sum of their wall times)",
+                 _minutes(total) if variants else "–"])
+    rows += [[f"ablate {path.stem}", read_timing(path).get("host", ""), _minutes(seconds)]
+             for path, seconds in zip(variants, ablate, strict=True)]
     recordings = read_timing(folder / "evaluate.json").get("recording_bytes") or {}
     lines = ["# Wall times", "",
              "Measured on the machine that ran each stage (`reports/timing/<stage>.json`). They are the only outputs "
