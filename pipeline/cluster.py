@@ -47,18 +47,21 @@ def cluster_address(address: str | None) -> str | None:
 
 
 @contextmanager
-def connect(address: str | None, local_cpus: int | None, task_cpus: int) -> Iterator[Cluster]:
+def connect(address: str | None, local_cpus: int | None, task_cpus: int,
+            task_cpus_key: str = "ablate.cpus_per_variant") -> Iterator[Cluster]:
     """Join the cluster at `address` (or `$RAY_ADDRESS`), or start Ray on this machine with `local_cpus`
     cores (None: all of them), no dashboard, on 127.0.0.1; shut the connection (and a local instance) down
-    on exit. Refuses a cluster where no node has `task_cpus` cores: its tasks would wait forever."""
+    on exit. Refuses a cluster where no node has `task_cpus` cores (the setting `task_cpus_key`): its tasks
+    would wait forever."""
     import ray
 
     address = cluster_address(address)
     if address is None:
         cpus = local_cpus or os.cpu_count() or 1
         if cpus < task_cpus:
-            raise ClusterError(f"this machine has {cpus} CPU core(s), fewer than the {task_cpus} one task reserves "
-                               "(ablate.cpus_per_variant)")
+            raise ClusterError(f"the Ray instance started here would have {cpus} CPU core(s) (ablate.local_cpus, "
+                               f"default all of this machine's), fewer than the {task_cpus} one task reserves "
+                               f"({task_cpus_key})")
         options = dict(address="local", num_cpus=cpus, include_dashboard=False, _node_ip_address=LOCAL_HOST)
     else:
         options = dict(address=address)
@@ -73,7 +76,7 @@ def connect(address: str | None, local_cpus: int | None, task_cpus: int) -> Iter
         cluster = Cluster(address, sum(per_node), max(per_node, default=0), len(nodes))
         if cluster.largest_node_cpus < task_cpus:
             raise ClusterError(f"{cluster.describe()}; no node has the {task_cpus} CPU core(s) one task reserves "
-                               "(lower ablate.cpus_per_variant or add a larger node)")
+                               f"(lower {task_cpus_key} or add a larger node)")
         yield cluster
     finally:
         ray.shutdown()

@@ -104,7 +104,8 @@ def test_bad_placement_settings_name_the_key(ablate: dict, message: str):
 
 
 def test_a_variant_larger_than_this_machine_is_refused_before_ray_starts():
-    with pytest.raises(ClusterError, match=r"this machine has 1 CPU core\(s\), fewer than the 2 one task reserves"):
+    with pytest.raises(ClusterError, match=r"would have 1 CPU core\(s\) \(ablate\.local_cpus, default all of this "
+                                           r"machine's\), fewer than the 2 one task reserves \(ablate\.cpus_per_variant\)"):
         with connect(None, 1, 2):
             pass
 
@@ -137,17 +138,23 @@ def test_a_finished_variant_is_not_rerun_and_a_new_seed_trains_alone(local_run, 
     assert more == {"trained": ["fixed-ent0.0-seed1", "fixed-ent0.01-seed1"],
                     "skipped": ["fixed-ent0.0-seed0", "fixed-ent0.01-seed0"]}
     grid = json.loads((root / "ablate" / GRID_FILE).read_text())
-    assert [entry["variant"] for entry in grid["variants"]] == [
-        "fixed-ent0.0-seed0", "fixed-ent0.0-seed1", "fixed-ent0.01-seed0", "fixed-ent0.01-seed1"]
-    assert (root / "ablate" / "adaptive-ent0.0-seed0").is_dir()  # out of the grid: kept, not listed
+    current = ["fixed-ent0.0-seed0", "fixed-ent0.0-seed1", "fixed-ent0.01-seed0", "fixed-ent0.01-seed1"]
+    assert [entry["variant"] for entry in grid["variants"]] == current
+    assert sorted(p.name for p in (root / "ablate").iterdir()) == sorted([*current, GRID_FILE])  # only the grid
+    assert sorted(p.stem for p in (root / "timing").iterdir()) == sorted(current)
+    assert (root / "checkpoints" / "_out_of_grid" / "adaptive-ent0.0-seed0" / SUMMARY_FILE).is_file()
+    back = run(_with(TINY, seeds=[0, 1]), tiny_terrain, _outputs(root))  # the adaptive seed-0 ones come back
+    assert back == {"trained": ["adaptive-ent0.0-seed1", "adaptive-ent0.01-seed1"],
+                    "skipped": [*current, "adaptive-ent0.0-seed0", "adaptive-ent0.01-seed0"]}
+    assert _results(root / "ablate") == before
 
 
 def test_the_simulation_thread_count_does_not_change_a_result(local_run, tiny_terrain: Path, tmp_path: Path):
-    """`cpus_per_variant` sets the variant's simulation threads; two threads give the same training log and
-    summary as one (the model files differ only by the manifest's config hash, which includes the count)."""
+    """`cpus_per_variant` sets the variant's simulation threads; two threads give the same training log,
+    summary and model as one (only the manifest differs: its config hash includes the count)."""
     source, _ = local_run
     run(_with(TINY, cpus_per_variant=2, schedules=["adaptive"], ent_coefs=[0.01]), tiny_terrain, _outputs(tmp_path))
-    for name in ("training.csv", "metrics.json", "model/vecnormalize.pkl"):
+    for name in ("training.csv", "metrics.json", "model/model.zip", "model/vecnormalize.pkl"):
         assert (tmp_path / "ablate" / VARIANTS[3] / name).read_bytes() == (source / "ablate" / VARIANTS[3] / name).read_bytes()
 
 
@@ -223,3 +230,26 @@ def test_two_nodes_over_loopback_give_the_local_results(local_run, tiny_terrain:
     source, _ = local_run
     assert _results(tmp_path / "ablate") == _results(source / "ablate")
     assert (tmp_path / "ablate" / GRID_FILE).read_bytes() == (source / "ablate" / GRID_FILE).read_bytes()
+
+
+# --- the student seed sweep on the same mechanism ----------------------------------------------------------
+
+def test_a_student_seed_sweep_trains_each_seed_once(tiny_terrain: Path, tmp_path: Path):
+    from pipeline.runs import student_sweep
+    from pipeline.runs.rollouts import run as run_rollouts
+    from pipeline.teacher.train import TeacherOutputs, train_teacher
+
+    train_teacher(TINY, tiny_terrain, TeacherOutputs(tmp_path / "teacher", tmp_path / "ckpt", tmp_path / "t.csv"), False)
+    run_rollouts(TINY, tmp_path / "teacher", tiny_terrain, tmp_path / "rollouts", tmp_path / "rollouts.json")
+    inputs = {"rollouts": tmp_path / "rollouts", "teacher": tmp_path / "teacher", "terrain": tiny_terrain}
+    out, timing = tmp_path / "sweep", tmp_path / "timing"
+    assert student_sweep.run(TINY, [0, 1], inputs, out, timing) == {"trained": [0, 1], "kept": []}
+    for seed in (0, 1):
+        metrics = json.loads((out / f"seed{seed}" / "metrics.json").read_text())
+        assert set(metrics["student_vs_teacher"]) == set(metrics["levels"]["teacher"])
+        assert json.loads((out / f"seed{seed}" / "config.json").read_text())["params"]["student"]["seed"] == seed
+        assert {"host", "cpu", "ray_node_id"} <= set(json.loads((timing / f"seed{seed}.json").read_text()))
+    assert (out / "seed0" / "training.csv").read_bytes() != (out / "seed1" / "training.csv").read_bytes()
+    assert student_sweep.run(TINY, [1, 0], inputs, out, timing) == {"trained": [], "kept": [1, 0]}
+    with pytest.raises(ParamsError, match=r"--seeds: expected distinct non-negative integers, got \[0, 0\]"):
+        student_sweep.run(TINY, [0, 0], inputs, out, timing)

@@ -12,11 +12,14 @@ bit-identical at any thread count) and one torch thread (more would change summa
 result, with the core count of the node), trains into a scratch folder and sends the files back; the driver
 writes them. Only the variant's timing file says where it ran (host, CPU, Ray node).
 
-The driver writes `<out>/grid.json`, the index of the current grid; folders of variants no longer in the
-grid stay (persisted, so a seed that comes back is not retrained) and are not read by the report.
+The driver writes `<out>/grid.json`, the index of the current grid. `<out>` holds exactly the grid's
+variants, so its hash is a function of params and code: the folder and timing file of a variant that left
+the grid move to `<checkpoints>/_out_of_grid/` (scratch, like the checkpoints), and move back, still
+finished, when the variant returns to the grid.
 """
 
 import json
+import shutil
 import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -33,6 +36,8 @@ from pipeline.teacher.variants import (
 )
 from pipeline.terrain.store import read_metadata
 
+SET_ASIDE = "_out_of_grid"
+"""In the checkpoint folder: results and timing files of variants that left the grid."""
 VARIANT_CODE = "pipeline.runs.ablate"
 """The module whose imports make up a variant's code fingerprint."""
 
@@ -78,8 +83,13 @@ def run(params: Params, terrain_dir: Path, outputs: GridOutputs, address: str | 
     """Train every unfinished variant of the grid; write grid.json. Returns the names trained and skipped."""
     out = Path(outputs.out)
     terrain_files = read_metadata(terrain_dir)["files"]
-    planned = plan(params, out, terrain_files, source_fingerprint(VARIANT_CODE, [ASSET_PATH]))
+    code = source_fingerprint(VARIANT_CODE, [ASSET_PATH])
     ensure_writable(folders=(out, outputs.checkpoints, outputs.timing))
+    aside = set_aside(outputs, {variant_name(*combo) for combo in variant_grid(params)})
+    if aside:
+        log(f"ablate: {len(aside)} variant(s) no longer in the grid set aside in "
+            f"{Path(outputs.checkpoints) / SET_ASIDE}: {', '.join(aside)}")
+    planned = plan(params, out, terrain_files, code)
     todo = [variant for variant in planned if not variant.finished]
     skipped = [variant.name for variant in planned if variant.finished]
     if skipped:
@@ -103,6 +113,38 @@ def run(params: Params, terrain_dir: Path, outputs: GridOutputs, address: str | 
                     f"(node {result['node']['ray_node_id'][:8]}), final return {summary['final_return']:.1f}")
     write_grid(out, planned)
     return {"trained": [variant.name for variant in todo], "skipped": skipped}
+
+
+def set_aside(outputs: GridOutputs, grid: set[str]) -> list[str]:
+    """Bring the set-aside folders and timing files of `grid`'s variants back, move those of every other
+    folder in `outputs.out` to `<checkpoints>/_out_of_grid/`, and delete staging leftovers of a killed run
+    (hidden entries). Returns the names set aside now."""
+    out, timing, aside = Path(outputs.out), Path(outputs.timing), Path(outputs.checkpoints) / SET_ASIDE
+    for name in sorted(grid):
+        _move(aside / name, out / name)
+        _move(aside / f"{name}.json", timing / f"{name}.json")
+    moved = []
+    for path in sorted(out.iterdir()):
+        if path.name.startswith("."):
+            shutil.rmtree(path, ignore_errors=True) if path.is_dir() else path.unlink(missing_ok=True)
+        elif path.is_dir() and path.name not in grid:
+            _move(path, aside / path.name)
+            moved.append(path.name)
+    for path in sorted(timing.glob("*.json")):
+        if path.stem not in grid:
+            _move(path, aside / path.name)
+    return moved
+
+
+def _move(source: Path, target: Path) -> None:
+    if not source.exists():
+        return
+    if target.is_dir():
+        shutil.rmtree(target)
+    elif target.exists():
+        target.unlink()
+    target.parent.mkdir(parents=True, exist_ok=True)
+    shutil.move(source, target)
 
 
 def write_grid(out: Path, planned: list[PlannedVariant]) -> None:

@@ -63,7 +63,7 @@ def run(params: Params, seeds: list[int], inputs: dict[str, Path], out: Path, ti
         log(f"student-sweep: seeds {kept} finished with an unchanged configuration, kept")
     if todo:
         cpus = params.student.train_threads
-        with connect(address, None, cpus) as cluster:
+        with connect(address, None, cpus, "student.train_threads") as cluster:
             log(f"student-sweep: training seeds {todo} on {cluster.describe()}, {cpus} CPU(s) each")
             shipped = put(packed)
             raw = params.model_dump(mode="json")

@@ -37,11 +37,35 @@ def gaussian_kl(old_mean: torch.Tensor, old_std: torch.Tensor, mean: torch.Tenso
     return per_dim.sum(dim=-1).mean()
 
 
-def fixed(lr: float):
+@dataclass(frozen=True)
+class FixedLR:
+    """A constant schedule. A module-level class, not a lambda: SB3 pickles the schedule into model.zip, and
+    a lambda is pickled by value together with the path of this file, which would make the model's bytes
+    depend on where the code is installed (an ablation variant run by a Ray worker imports it from the
+    driver's working directory)."""
+
+    lr: float
+
+    def __call__(self, progress_remaining: float) -> float:
+        return self.lr
+
+
+@dataclass(frozen=True)
+class LinearLR:
+    """Linear decay from `lr` to 0 over training (progress_remaining goes 1 -> 0); a class for the same
+    reason as `FixedLR`."""
+
+    lr: float
+
+    def __call__(self, progress_remaining: float) -> float:
+        return self.lr * progress_remaining
+
+
+def fixed(lr: float) -> FixedLR:
     """A constant schedule."""
-    return lambda progress_remaining: lr
+    return FixedLR(lr)
 
 
-def linear(lr: float):
+def linear(lr: float) -> LinearLR:
     """Linear decay from `lr` to 0 over training (progress_remaining goes 1 -> 0)."""
-    return lambda progress_remaining: lr * progress_remaining
+    return LinearLR(lr)
