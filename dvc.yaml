@@ -1,7 +1,8 @@
 # The pipeline. Each stage is one `quadrl` command; deps list the data it reads and every repository file its
 # code imports (tests/test_architecture.py checks them against the imports; `python -m tests.import_graph
 # --write` regenerates them), params the params.yaml sections it reads. Reports (text and images) are committed to git
-# (cache: false); data, models and Rerun recordings live in the DVC cache.
+# (cache: false), and so are the small final models (data/teacher, data/student, data/ablate), so that a fresh
+# clone has every result; terrains, rollouts and Rerun recordings live in the DVC cache and regenerate.
 stages:
   terrain:
     cmd: quadrl terrain --params params.yaml --out data/terrain --previews reports/terrain --recording data/recordings/terrain.rrd
@@ -91,7 +92,8 @@ stages:
       - env
       - teacher
     outs:
-      - data/teacher
+      - data/teacher:
+          cache: false
       - reports/timing/teacher.json:
           cache: false
     metrics:
@@ -234,7 +236,8 @@ stages:
       - teacher.eval_episodes
       - teacher.ppo
     outs:
-      - data/student
+      - data/student:
+          cache: false
       - reports/timing/student.json:
           cache: false
     metrics:
@@ -347,6 +350,8 @@ stages:
       - pipeline/errors.py
       - pipeline/evaluation/__init__.py
       - pipeline/evaluation/episodes.py
+      - pipeline/evaluation/metrics.py
+      - pipeline/evaluation/trace.py
       - pipeline/files.py
       - pipeline/hashing.py
       - pipeline/loading.py
@@ -373,6 +378,7 @@ stages:
       - pipeline/teacher/ppo.py
       - pipeline/teacher/schedules.py
       - pipeline/teacher/train.py
+      - pipeline/teacher/value_error.py
       - pipeline/teacher/variants.py
       - pipeline/terrain/__init__.py
       - pipeline/terrain/generate.py
@@ -384,10 +390,21 @@ stages:
     params:
       - env
       - teacher
-      - ablate
+      - ablate.schedules
+      - ablate.ent_coefs
+      - ablate.seeds
+      - ablate.total_timesteps
+      - ablate.eval_episodes
+      - ablate.eval_seed
+      - ablate.learning_rate
+      - ablate.success_min_distance_m
+      - ablate.cpus_per_variant
+      - ablate.local_cpus
     outs:
-      # persist: finished variants stay between runs; the stage retrains only those whose config changed
+      # persist: finished variants stay between runs; the stage retrains only those whose config changed.
+      # cache: false: the small final models are committed with git (see .gitignore)
       - data/ablate:
+          cache: false
           persist: true
       - reports/timing/ablate:
           cache: false

@@ -62,3 +62,9 @@ ablate:
   cpus_per_variant: 1
   # CPU cores of the Ray instance started here when no --address / RAY_ADDRESS is given (null: all cores).
   local_cpus: null
+  # Both schedules start from the seed document's rate, so that only the schedule differs.
+  learning_rate: 0.0005
+  # Success in the ablation's evaluation: no fall and at least this far forward (m); standing still fails.
+  success_min_distance_m: 5.0
+  bootstrap_seed: 0
+  bootstrap_resamples: 2000

@@ -13,6 +13,7 @@ from stages.student import student
 from stages.student_sweep import student_sweep
 from stages.teacher import teacher
 from stages.terrain import terrain
+from stages.verify import verify
 
 app = typer.Typer(
     name="quadrl",
@@ -32,6 +33,7 @@ app.command(help="Record one policy on one level as a Rerun file (a tool, not a 
 app.command(help="Print the validated, fully defaulted parameters.")(params)
 app.command(help="Benchmark simulation and PPO throughput (a tool, not a stage).")(bench)
 app.command("student-sweep", help="Train the student for several seeds as Ray tasks (a tool, not a stage).")(student_sweep)
+app.command(help="Check the outputs against a reference dvc.lock, timing files aside (a tool, not a stage).")(verify)
 
 if __name__ == "__main__":
     app()

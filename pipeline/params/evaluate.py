@@ -48,6 +48,16 @@ class AblateParams(StrictModel):
     local_cpus: int | None = Field(None, ge=1, le=1024)
     """CPU cores of the Ray instance started on this machine when no cluster address is given (a count; null:
     all of this machine's cores). floor(local_cpus / cpus_per_variant) variants run at once."""
+    learning_rate: float = Field(5e-4, gt=0.0, le=1.0)
+    """Adam learning rate every variant starts from (the seed document's 5e-4): the fixed schedule keeps it, the
+    adaptive one starts from it, so that only the schedule differs."""
+    success_min_distance_m: float = Field(5.0, ge=0.0)
+    """An evaluation episode succeeds when the robot does not fall *and* its base moves at least this far
+    forward, m (5 m in a 20 s episode is 0.25 m/s; a robot that stands still does not succeed)."""
+    bootstrap_seed: int = Field(0, ge=0)
+    """Seed of the report's stratified bootstrap of the claims (stream `report.bootstrap`)."""
+    bootstrap_resamples: int = Field(2000, ge=100)
+    """Bootstrap resamples per interval of the claims."""
 
     @model_validator(mode="after")
     def _non_empty_and_distinct(self) -> Self:

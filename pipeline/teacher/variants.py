@@ -1,6 +1,7 @@
 """Variants of the teacher for the ablation: their names, their params, and their training summaries.
 
-A variant is the default teacher with its learning rate schedule, entropy coefficient and seed replaced and
+A variant is the default teacher with its learning rate schedule, entropy coefficient and seed replaced, its
+(initial) learning rate set to `ablate.learning_rate` (both schedules start from the same rate) and
 `ablate.total_timesteps` steps. Its summary carries what the report compares: peak and final return (means
 over `SMOOTHING` PPO iterations, so one lucky batch does not count as a peak) and the value loss at the end.
 """
@@ -48,16 +49,23 @@ def variant_params(params: Params, schedule: str, ent_coef: float, seed: int) ->
     """`params` with the variant's teacher settings and its simulation threads, `ablate.cpus_per_variant`
     (validated like any params file)."""
     raw = params.model_dump(mode="json")
-    raw["teacher"]["ppo"].update(schedule=schedule, ent_coef=ent_coef)
+    raw["teacher"]["ppo"].update(schedule=schedule, ent_coef=ent_coef, learning_rate=params.ablate.learning_rate)
     raw["teacher"].update(seed=seed, total_timesteps=params.ablate.total_timesteps)
     raw["env"]["num_threads"] = params.ablate.cpus_per_variant
     return validate_params(raw, f"ablation variant {variant_name(schedule, ent_coef, seed)}")
 
 
+NOT_IN_RECORD = ("schedules", "ent_coefs", "seeds", "cpus_per_variant", "local_cpus", "bootstrap_seed",
+                 "bootstrap_resamples")
+"""`ablate` settings a variant's results do not depend on: the grid (the variant's own values are in its
+`teacher` section), where it runs (its simulation threads are in its `env` section) and the report's
+bootstrap. Any other `ablate` setting, including one added later, enters the record."""
+
+
 def variant_config(params: Params, schedule: str, ent_coef: float, seed: int, terrain_files: dict,
                    code: str) -> dict:
     """A variant's config record: every setting its training and evaluation read (the effective `env` and
-    `teacher` sections, the budget and evaluation settings of `ablate`), the hashes of the terrain files, and
+    `teacher` sections, every `ablate` setting but `NOT_IN_RECORD`), the hashes of the terrain files, and
     the fingerprint of the code (`pipeline.sources.source_fingerprint`). Two runs with equal records write
     equal outputs; a finished variant is retrained only when its record changes."""
     variant = variant_params(params, schedule, ent_coef, seed)
@@ -67,8 +75,7 @@ def variant_config(params: Params, schedule: str, ent_coef: float, seed: int, te
         "params": {
             "env": variant.env.model_dump(mode="json"),
             "teacher": variant.teacher.model_dump(mode="json"),
-            "ablate": {"total_timesteps": settings.total_timesteps, "eval_episodes": settings.eval_episodes,
-                       "eval_seed": settings.eval_seed},
+            "ablate": settings.model_dump(mode="json", exclude=set(NOT_IN_RECORD)),
         },
         "terrain": terrain_files,
         "code": code,
