@@ -390,16 +390,9 @@ stages:
     params:
       - env
       - teacher
-      - ablate.schedules
-      - ablate.ent_coefs
-      - ablate.seeds
-      - ablate.total_timesteps
-      - ablate.eval_episodes
-      - ablate.eval_seed
-      - ablate.learning_rate
-      - ablate.success_min_distance_m
-      - ablate.cpus_per_variant
-      - ablate.local_cpus
+      # the whole section (a key missing from params.yaml takes its default); a change that no variant's
+      # config record sees (the report's bootstrap, placement) reruns the stage, which then trains nothing
+      - ablate
     outs:
       # persist: finished variants stay between runs; the stage retrains only those whose config changed.
       # cache: false: the small final models are committed with git (see .gitignore)
