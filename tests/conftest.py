@@ -27,12 +27,12 @@ TINY_PARAMS = {
     },
     "evaluate": {"seed": 30000, "episodes": 2, "recording_mesh_vertices": 400},
     "ablate": {
-        "schedules": ["fixed", "adaptive"], "ent_coefs": [0.0, 0.01], "seeds": [0], "total_timesteps": 64,
+        "schedules": ["fixed", "adaptive"], "ent_coefs": [0.0, 0.01], "seeds": [0], "total_timesteps": 128,
         "eval_episodes": 1, "eval_seed": 40_000,
     },
 }
 """Every stage in seconds: small terrains, 4 robots, 0.4 s episodes, 256 teacher steps, and a 2 x 2 x 1
-ablation matrix of one PPO iteration (64 steps) per variant."""
+ablation grid of two PPO iterations (128 steps: the first episodes end in the second) per variant."""
 
 
 @pytest.fixture
