@@ -20,22 +20,23 @@ COMMANDS = {
                 "Train the proprioceptive student: behaviour cloning, DAgger, PPO fine-tuning (stage `student`)."),
     "evaluate": ("stages.evaluate",
                  "Evaluate teacher and student on every level, with Rerun recordings (stage `evaluate`)."),
-    "ablate": ("stages.ablate", "Train and evaluate one teacher variant of the ablation matrix (stage `ablate`)."),
+    "ablate": ("stages.ablate", "Train and evaluate the teacher ablation grid as Ray tasks (stage `ablate`)."),
     "report": ("stages.report", "Write reports/README.md and reports/headline.json from the stage outputs (stage `report`)."),
+    "student-sweep": ("stages.student_sweep", "Train the student for several seeds as Ray tasks (a tool, not a stage)."),
     "record": ("stages.record", "Record one policy on one level as a Rerun file (a tool, not a stage)."),
     "params": ("stages.params_tool", "Print the validated, fully defaulted parameters."),
     "bench": ("stages.bench", "Benchmark simulation and PPO throughput (a tool, not a stage)."),
     "screenshot": ("stages.screenshot", "Screenshot a recording in Rerun's web viewer with headless Chromium (a tool, not a stage)."),
     "verify": ("stages.verify", "Check the outputs against a reference dvc.lock, timing files aside (a tool, not a stage)."),
 }
-"""Command name -> (module defining a function of that name, one-line help), in the order `--help` lists them."""
+"""Command name -> (module defining a function of that name, dashes as underscores, one-line help), in the order `--help` lists them."""
 
 
 def load_command(name: str) -> click.Command:
     """The click command of `name`: its module imported, its function wrapped by Typer."""
     module, help_text = COMMANDS[name]
     single = typer.Typer(pretty_exceptions_enable=False)
-    single.command(name=name, help=help_text)(getattr(importlib.import_module(module), name))
+    single.command(name=name, help=help_text)(getattr(importlib.import_module(module), name.replace("-", "_")))
     return typer.main.get_command(single)
 
 

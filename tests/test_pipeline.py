@@ -73,7 +73,7 @@ def test_dvc_repro_runs_then_is_up_to_date(repo_copy: Path):
     assert [r.name for r in recordings if r.name.startswith("teacher_vs_student_")] == ["teacher_vs_student_hills_rough.rrd"]
     assert len(recordings) == 9
     _run([str(BIN / "rerun"), "rrd", "verify", *map(str, recordings)], repo_copy)
-    variants = sorted(path.name for path in (repo_copy / "data" / "ablate").iterdir())
+    variants = sorted(path.name for path in (repo_copy / "data" / "ablate").iterdir() if path.is_dir())
     assert variants == ["adaptive-ent0.0-seed0", "adaptive-ent0.01-seed0", "fixed-ent0.0-seed0", "fixed-ent0.01-seed0"]
     readme = (repo_copy / "reports" / "README.md").read_text()
     for heading in ("## What was run", "## Teacher and student per level", "## Ablation", "## The seed document's claims"):
@@ -107,6 +107,18 @@ def test_dvc_exp_run_temp_with_a_set_param(repo_copy: Path):
     assert revision["params"]["params.yaml"]["data"]["teacher"]["ppo"]["ent_coef"] == 0.0
     assert "reports/headline.json" in revision["metrics"]
     assert (repo_copy / "params.yaml").read_text() == before  # --temp leaves the workspace alone
+
+
+def test_an_experiment_with_more_seeds_trains_only_the_new_variants(repo_copy: Path):
+    """`dvc exp run -S ablate.seeds=[0,1]`: the `ablate` stage reruns (its params changed), keeps the four
+    finished seed-0 variants (its output folder persists) and trains the four seed-1 ones."""
+    _run(["dvc", "repro"], repo_copy)
+    _run(["git", "-c", "user.email=t@t", "-c", "user.name=t", "add", "-A"], repo_copy)
+    _run(["git", "-c", "user.email=t@t", "-c", "user.name=t", "commit", "-qm", "results", "--allow-empty"], repo_copy)
+    output = _run(["dvc", "exp", "run", "--temp", "-n", "two-seeds", "-S", "ablate.seeds=[0,1]"], repo_copy)
+    ran = sorted({line.split("'")[1] for line in output.splitlines() if line.startswith("Running stage")})
+    assert ran == ["ablate", "report"], output
+    assert "ablate: 4 variant(s) trained, 4 kept" in output, output
 
 
 def test_an_evaluate_only_experiment_reruns_only_evaluate_and_report(repo_copy: Path):
