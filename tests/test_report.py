@@ -69,7 +69,7 @@ def stage_outputs(tmp_path: Path) -> tuple[ReportInputs, ReportOutputs]:
                                                                  {"timesteps": 64, "score": 0.6}]}))
     (reports / "metrics.json").write_text(json.dumps(evaluation()))
     (reports / "evaluation" / "run.json").write_text(json.dumps(
-        {"episodes": 4, "seed": 1, "recordings": ["teacher_flat.rrd"]}))
+        {"episodes": 4, "seed": 1, "recordings": ["teacher_flat.rrd", "teacher_vs_student_hills_rough.rrd"]}))
     (reports / "timing" / "ablate").mkdir(parents=True)
     (reports / "timing" / "teacher.json").write_text(json.dumps({"wall_time_s": 70.0, "training_wall_time_s": 60.0}))
     (reports / "timing" / "evaluate.json").write_text(json.dumps(
@@ -109,6 +109,7 @@ def test_report_renders_tables_figures_and_verdicts(stage_outputs):
     assert "kept the candidate after 32 steps, the best of 3" in readme
     assert "| 0 % (0–49) |" in readme  # no fall in 4 episodes: the 95 % Wilson interval reaches 49 %
     assert "one fall is 25 points" in readme
+    assert "following the robot: `teacher_flat.rrd`." in readme and "plot: `teacher_vs_student_hills_rough.rrd`." in readme
     assert "![flat](terrain/flat.png)" in readme
     for figure in ("teacher_training", "student_training", "teacher_vs_student", "ablation_curves", "ablation_bars",
                    "adaptive_rate"):
