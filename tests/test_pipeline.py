@@ -112,11 +112,9 @@ def test_dvc_exp_run_temp_with_a_set_param(repo_copy: Path):
 def test_an_experiment_with_more_seeds_trains_only_the_new_variants(repo_copy: Path):
     """`dvc exp run -S ablate.seeds=[0,1]`: the `ablate` stage reruns (its params changed), keeps the four
     finished seed-0 variants (its output folder persists) and trains the four seed-1 ones."""
-    _run(["dvc", "repro"], repo_copy)
-    _run(["git", "-c", "user.email=t@t", "-c", "user.name=t", "add", "-A"], repo_copy)
-    _run(["git", "-c", "user.email=t@t", "-c", "user.name=t", "commit", "-qm", "results", "--allow-empty"], repo_copy)
+    _commit_results(repo_copy)
     output = _run(["dvc", "exp", "run", "--temp", "-n", "two-seeds", "-S", "ablate.seeds=[0,1]"], repo_copy)
-    ran = sorted({line.split("'")[1] for line in output.splitlines() if line.startswith("Running stage")})
+    ran = _stages_run(output)
     assert ran == ["ablate", "report"], output
     assert "ablate: 4 variant(s) trained, 4 kept" in output, output
 
@@ -124,12 +122,22 @@ def test_an_experiment_with_more_seeds_trains_only_the_new_variants(repo_copy: P
 def test_an_evaluate_only_experiment_reruns_only_evaluate_and_report(repo_copy: Path):
     """Checkpoints are scratch, not outputs: a temporary workspace restores every declared output from the
     cache, so only the stages whose params changed run."""
-    _run(["dvc", "repro"], repo_copy)
-    _run(["git", "-c", "user.email=t@t", "-c", "user.name=t", "add", "-A"], repo_copy)
-    _run(["git", "-c", "user.email=t@t", "-c", "user.name=t", "commit", "-qm", "results", "--allow-empty"], repo_copy)
+    _commit_results(repo_copy)
     output = _run(["dvc", "exp", "run", "--temp", "-n", "eval-seed", "-S", "evaluate.seed=5"], repo_copy)
-    ran = sorted({line.split("'")[1] for line in output.splitlines() if line.startswith("Running stage")})
+    ran = _stages_run(output)
     assert ran == ["evaluate", "report"], output
+
+
+def _commit_results(repo: Path) -> None:
+    """`dvc repro` in `repo`, then commit everything it wrote (the small final models are tracked by git)."""
+    _run(["dvc", "repro"], repo)
+    _run(["git", "-c", "user.email=t@t", "-c", "user.name=t", "add", "-A"], repo)
+    _run(["git", "-c", "user.email=t@t", "-c", "user.name=t", "commit", "-qm", "results", "--allow-empty"], repo)
+
+
+def _stages_run(output: str) -> list[str]:
+    """The stages `dvc repro` / `dvc exp run` ran, by name, sorted."""
+    return sorted({line.split("'")[1] for line in output.splitlines() if line.startswith("Running stage")})
 
 
 def _lock_outputs(repo: Path) -> dict[str, str]:
@@ -157,9 +165,7 @@ def test_two_fresh_rebuilds_give_the_same_bytes(repo_copy: Path, tmp_path: Path)
 def test_a_fresh_clone_regenerates_only_what_git_lacks_and_verifies_against_the_lock(repo_copy: Path, tmp_path: Path):
     """The small final models and the reports are committed: a clone without a DVC cache reruns only the cheap
     stages (terrains, rollouts, recordings) and `quadrl verify` finds every output equal to the committed lock."""
-    _run(["dvc", "repro"], repo_copy)
-    _run(["git", "-c", "user.email=t@t", "-c", "user.name=t", "add", "-A"], repo_copy)
-    _run(["git", "-c", "user.email=t@t", "-c", "user.name=t", "commit", "-qm", "results", "--allow-empty"], repo_copy)
+    _commit_results(repo_copy)
     clone = tmp_path / "clone"
     _run(["git", "clone", "-q", str(repo_copy), str(clone)], tmp_path)
     assert (clone / "data" / "teacher" / "model.zip").is_file() and (clone / "data" / "student" / "student.pt").is_file()
@@ -167,6 +173,6 @@ def test_a_fresh_clone_regenerates_only_what_git_lacks_and_verifies_against_the_
     committed = tmp_path / "dvc.lock.committed"
     shutil.copy(clone / "dvc.lock", committed)
     output = _run(["dvc", "repro"], clone)
-    ran = {line.split("'")[1].split("@")[0] for line in output.splitlines() if line.startswith("Running stage")}
+    ran = set(_stages_run(output))
     assert ran <= {"terrain", "rollouts", "evaluate", "report"}, output
     _run([str(BIN / "quadrl"), "verify", "--reference", str(committed), "--current", "dvc.lock"], clone)

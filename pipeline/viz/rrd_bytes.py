@@ -153,6 +153,16 @@ def _field(fields, number: int):
 
 # --- LZ4 block format (decoding; encoding is not needed: the rewritten manifest is stored uncompressed) -----
 
+def _extended_length(data: bytes, i: int, length: int) -> tuple[int, int]:
+    """A length field of 15 continues in the following bytes, each added, until one is not 255."""
+    while True:
+        extra = data[i]
+        i += 1
+        length += extra
+        if extra != 255:
+            return length, i
+
+
 def lz4_block_decompress(data: bytes, size: int) -> bytes:
     """Decode one LZ4 block whose decoded size is `size`."""
     out, i = bytearray(), 0
@@ -161,12 +171,7 @@ def lz4_block_decompress(data: bytes, size: int) -> bytes:
         i += 1
         literals = token >> 4
         if literals == 15:
-            while True:
-                extra = data[i]
-                i += 1
-                literals += extra
-                if extra != 255:
-                    break
+            literals, i = _extended_length(data, i, literals)
         out += data[i:i + literals]
         i += literals
         if i >= len(data):
@@ -175,12 +180,7 @@ def lz4_block_decompress(data: bytes, size: int) -> bytes:
         i += 2
         length = token & 15
         if length == 15:
-            while True:
-                extra = data[i]
-                i += 1
-                length += extra
-                if extra != 255:
-                    break
+            length, i = _extended_length(data, i, length)
         length += 4
         if offset == 0 or offset > len(out):
             raise RrdFormatError("corrupt LZ4 block")
