@@ -56,7 +56,7 @@ ablate:
   # configuration did not change is never retrained.
   schedules: [fixed, adaptive]
   ent_coefs: [0.0, 0.01]
-  seeds: [0, 1]
+  seeds: [0, 1, 2, 3, 4]
   total_timesteps: 1000000
   eval_episodes: 8
   # Every variant is evaluated on the same episodes (level k: eval_seed + k).

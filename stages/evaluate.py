@@ -18,7 +18,7 @@ def evaluate(
     metrics: Annotated[Path, typer.Option(help="{policy: {level: {metric}}} (DVC metrics).")] = Path(
         "reports/metrics.json"
     ),
-    table: Annotated[Path, typer.Option(help="Folder for metrics.csv, metrics.md and run.json.")] = Path(
+    table: Annotated[Path, typer.Option(help="Folder for metrics.csv, metrics.md, episodes.csv and run.json.")] = Path(
         "reports/evaluation"
     ),
     recordings: Annotated[Path, typer.Option(help="Folder for one Rerun file per policy and level, and teacher_vs_student_<level>.rrd.")] = Path(
@@ -29,7 +29,7 @@ def evaluate(
     """Run both policies with fixed seeds on every level of the evaluation terrains."""
     loaded = load_params_or_exit(params)
     outputs = EvaluateOutputs(metrics_json=metrics, table_csv=table / "metrics.csv", table_markdown=table / "metrics.md",
-                              run_json=table / "run.json", timing=timing, recordings=recordings)
+                              run_json=table / "run.json", episodes_csv=table / "episodes.csv", timing=timing, recordings=recordings)
     with reported_errors():
         result = stage.run(loaded, teacher, student, terrain, outputs)
     for policy, levels in result["metrics"].items():

@@ -31,6 +31,7 @@ def report(
         student_finetune_log=reports / "student" / "finetune.csv",
         evaluation_metrics=reports / "metrics.json",
         evaluation_run=reports / "evaluation" / "run.json",
+        evaluation_episodes=reports / "evaluation" / "episodes.csv",
         ablation=ablation,
         timing=reports / "timing",
     )

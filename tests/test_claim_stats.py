@@ -10,7 +10,7 @@ from pipeline.params import LEVEL_NAMES, validate_params
 from pipeline.reporting.claims import all_verdicts, best_setup, combine, student_near_teacher, _Bootstrap
 from pipeline.reporting.stats import (
     StatsError, compare_arms, iqm, probability_of_improvement, seeds_to_resolve, spread, stratified_bootstrap,
-    iqm_difference, verdict, within_stratum_std,
+    iqm_difference, ratio_of_means, verdict, within_stratum_std,
 )
 from pipeline.seeds import seed_for
 
@@ -147,13 +147,28 @@ def perfect_evaluation(student_success: float) -> dict:
             "student": {name: level(student_success) for name in LEVEL_NAMES}}
 
 
+def episodes_of(evaluation: dict, student_distance: float = 20.0) -> pd.DataFrame:
+    """Per-episode rows of `perfect_evaluation`: the falls first, distances around the level's mean."""
+    rng = np.random.default_rng(2)
+    rows = []
+    for policy, levels in evaluation.items():
+        for level, m in levels.items():
+            falls = round(m["fall_rate"] * m["episodes"])
+            mean = student_distance if policy == "student" else m["distance"]
+            rows += [{"policy": policy, "level": level, "episode": i, "distance": mean + rng.normal(0, 1),
+                      "fell": i < falls} for i in range(m["episodes"])]
+    return pd.DataFrame(rows)
+
+
 def test_claims_on_constructed_runs():
     params = validate_params({"ablate": {"bootstrap_resamples": 300}})
-    first, second, third, fourth = all_verdicts(params, runs_frame(200.0, 100.0), perfect_evaluation(1.0))
+    first, second, third, fourth = all_verdicts(params, runs_frame(200.0, 100.0), perfect_evaluation(1.0),
+                                                episodes_of(perfect_evaluation(1.0)))
     assert [c.verdict for c in first.comparisons] == ["holds"] * 3 and first.verdict == "holds"
     assert second.verdict == "holds" and third.verdict == "holds" and fourth.verdict == "holds"
     assert "adaptive, c2=0.01" in third.evidence
-    contradicted = all_verdicts(params, runs_frame(100.0, 200.0), perfect_evaluation(0.5))
+    contradicted = all_verdicts(params, runs_frame(100.0, 200.0), perfect_evaluation(0.5),
+                                episodes_of(perfect_evaluation(0.5)))
     assert contradicted[0].comparisons[0].verdict == "contradicted" and contradicted[0].verdict == "contradicted"
     assert contradicted[3].verdict == "contradicted"  # 50 points below the teacher: beyond the 5-point margin
     assert best_setup(runs_frame(100.0, 200.0)) == ("fixed", 0.01)
@@ -161,13 +176,39 @@ def test_claims_on_constructed_runs():
 
 def test_claims_without_value_errors_say_so():
     runs = runs_frame(200.0, 100.0).assign(value_l2_error=np.nan)
-    third = all_verdicts(validate_params({"ablate": {"bootstrap_resamples": 100}}), runs, perfect_evaluation(1.0))[2]
+    third = all_verdicts(validate_params({"ablate": {"bootstrap_resamples": 100}}), runs, perfect_evaluation(1.0),
+                         episodes_of(perfect_evaluation(1.0)))[2]
     assert third.verdict == "not resolved" and "rerun the ablation" in third.evidence
 
 
 def test_student_claim_is_judged_over_episodes():
     bootstrap = _Bootstrap(validate_params({"ablate": {"bootstrap_resamples": 300}}))
-    result = student_near_teacher(perfect_evaluation(0.97), bootstrap)
+    evaluation = perfect_evaluation(0.97)
+    result = student_near_teacher(episodes_of(evaluation), evaluation, bootstrap)
     assert result.unit == "episodes per level" and result.comparisons[0].runs == (256, 256)
     assert result.comparisons[0].difference[0] == pytest.approx(62 / 64 - 1)  # 62 of 64 successes per level
+    distance = result.comparisons[1]
+    assert distance.statistic == "ratio" and distance.threshold == 0.9
+    low, high = distance.difference[1:]
+    assert low < 1.0 < high and high - low < 0.05  # 256 episodes of sd 1 m around 20 m
+    assert "; gentle_slopes 1.00 [0.98, 1.02]" in result.evidence  # each level with its interval
     assert combine([]) == "not resolved"
+
+
+def test_student_distance_claim_follows_the_ratio():
+    bootstrap = _Bootstrap(validate_params({"ablate": {"bootstrap_resamples": 300}}))
+    evaluation = perfect_evaluation(1.0)
+    short = student_near_teacher(episodes_of(evaluation, student_distance=14.0), evaluation, bootstrap)
+    assert short.comparisons[1].verdict == "contradicted" and short.verdict == "contradicted"  # 0.7 of the teacher
+    near = student_near_teacher(episodes_of(evaluation, student_distance=18.0), evaluation, bootstrap)
+    assert near.comparisons[1].verdict == "not resolved"  # 0.9 exactly: the interval straddles the margin
+    assert near.comparisons[1].seeds_needed is None or near.comparisons[1].seeds_needed >= 2
+
+
+def test_ratio_statistic_and_its_errors():
+    x, y = {0: np.array([2.0, 4.0])}, {0: np.array([4.0, 4.0])}
+    assert float(ratio_of_means(x, y)) == pytest.approx(0.75)
+    assert np.isnan(ratio_of_means(x, {0: np.zeros(2)}))
+    result = compare_arms("m", "x", {0: np.full(30, 19.0)}, "y", {0: np.full(30, 20.0)}, "greater", seed=0,
+                          resamples=200, statistic="ratio", threshold=0.9)
+    assert result.difference == pytest.approx((0.95, 0.95, 0.95)) and result.verdict == "holds"

@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pandas as pd
 import pytest
 import yaml
 
@@ -67,6 +68,12 @@ def test_dvc_repro_runs_then_is_up_to_date(repo_copy: Path):
         for level in policy.values():
             assert {"success_rate", "fall_rate", "forward_velocity", "distance"} <= set(level)
             assert len(level["contact_fraction"]) == 4
+    episodes = pd.read_csv(repo_copy / "reports" / "evaluation" / "episodes.csv")
+    for (policy, level), group in episodes.groupby(["policy", "level"]):  # per-episode rows agree with the means
+        assert len(group) == evaluation[policy][level]["episodes"] and list(group.episode) == list(range(len(group)))
+        assert group.distance.mean() == pytest.approx(evaluation[policy][level]["distance"])
+        assert group.fell.mean() == pytest.approx(evaluation[policy][level]["fall_rate"])
+    assert len(episodes) == 2 * 4 * evaluation["teacher"]["flat"]["episodes"]
     for level in evaluation["teacher"].values():
         assert level["value_l2_error"] >= 0.0 and level["value_rmse"] ** 2 == pytest.approx(level["value_l2_error"])
     recordings = sorted((repo_copy / "data" / "recordings" / "evaluation").glob("*.rrd"))

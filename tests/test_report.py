@@ -30,6 +30,17 @@ def evaluation(student_distance: float = 19.0, student_falls: float = 0.0) -> di
             "student": {level: level_result(student_distance, student_falls) for level in LEVEL_NAMES}}
 
 
+def write_episodes(path: Path, results: dict) -> None:
+    """An `episodes.csv` whose episodes all have the level's mean distance, and its falls first."""
+    rows = []
+    for policy, levels in results.items():
+        for level, m in levels.items():
+            falls = round(m["fall_rate"] * m["episodes"])
+            rows += [{"policy": policy, "level": level, "episode": i, "distance": m["distance"], "fell": i < falls}
+                     for i in range(m["episodes"])]
+    pd.DataFrame(rows).to_csv(path, index=False)
+
+
 def training_rows(scale: float, n: int = 12) -> list[dict]:
     return [{"iteration": i + 1, "timesteps": 64 * (i + 1), "wall_time": i, "mean_return": scale * i, "fall_rate": 0.5,
              "forward_velocity": 0.1 * i, "value_loss": 0.01, "learning_rate": 3e-4,
@@ -68,6 +79,7 @@ def stage_outputs(tmp_path: Path) -> tuple[ReportInputs, ReportOutputs]:
          "finetune_kept_timesteps": 32, "finetune_candidates": [{"timesteps": 0, "score": 0.5}, {"timesteps": 32, "score": 0.7},
                                                                  {"timesteps": 64, "score": 0.6}]}))
     (reports / "metrics.json").write_text(json.dumps(evaluation()))
+    write_episodes(reports / "evaluation" / "episodes.csv", evaluation())
     (reports / "evaluation" / "run.json").write_text(json.dumps(
         {"episodes": 4, "seed": 1, "recordings": ["teacher_flat.rrd", "teacher_vs_student_hills_rough.rrd"]}))
     (reports / "timing" / "ablate").mkdir(parents=True)
@@ -86,7 +98,8 @@ def stage_outputs(tmp_path: Path) -> tuple[ReportInputs, ReportOutputs]:
     inputs = ReportInputs(reports / "terrain", reports / "teacher" / "training.csv",
                           reports / "teacher" / "metrics.json", rollouts / "manifest.json",
                           reports / "student" / "training.csv", reports / "student" / "metrics.json",
-                          reports / "student" / "finetune.csv", reports / "metrics.json", reports / "evaluation" / "run.json", ablation,
+                          reports / "student" / "finetune.csv", reports / "metrics.json", reports / "evaluation" / "run.json",
+                          reports / "evaluation" / "episodes.csv", ablation,
                           reports / "timing")
     return inputs, ReportOutputs(reports / "README.md", reports / "figures", reports / "ablation",
                                  reports / "timing" / "summary.md", reports / "headline.json")
@@ -104,7 +117,9 @@ def test_report_renders_tables_figures_and_verdicts(stage_outputs):
     assert "gives more robust gaits (success: no fall and at least 5 m forward): **holds**" in readme
     assert "before success needed a distance" in readme  # these summaries have no success distance
     assert "baseline (fixed rate, c2 = 0): **not resolved**" in readme and "rerun the ablation" in readme
-    assert "points below the teacher's, over the levels): **holds**" in readme
+    assert "distance at least 0.90 of it, over the levels): **holds**" in readme
+    assert "| distance per evaluation episode (m) (ratio) | student / teacher > 0.9 |" in readme
+    assert "flat 0.95 [0.95, 0.95]" in readme  # every episode at the level's mean: a point interval
     assert "## The adaptive learning rate" in readme and "Final learning rates: adaptive-ent0.0-seed0 0.0003" in readme
     assert "kept the candidate after 32 steps, the best of 3" in readme
     assert "| 0 % (0–49) |" in readme  # no fall in 4 episodes: the 95 % Wilson interval reaches 49 %
@@ -261,3 +276,21 @@ def test_headline_metrics_per_level_and_verdicts():
     assert headline["flat"]["distance_ratio"] == 0.75 and headline["flat"]["fall_rate_gap"] == 0.25
     assert headline["hills_rough"]["distance_ratio"] is None  # the teacher did not move
     assert headline["hills_rough"]["teacher_fall_rate"] == 0.0156 and headline["hills_rough"]["fall_rate_gap"] == 0.2344
+
+
+def test_report_names_a_short_or_damaged_episodes_table(stage_outputs):
+    inputs, outputs = stage_outputs
+    table = pd.read_csv(inputs.evaluation_episodes)
+    table.iloc[1:].to_csv(inputs.evaluation_episodes, index=False)  # one teacher episode on flat lost
+    with pytest.raises(ReportInputError, match=r"episodes.csv: teacher on flat has 3 episodes, the metrics count 4"):
+        build_report(validate_params({}), inputs, outputs)
+    table.assign(distance=["far"] + [1.0] * (len(table) - 1)).to_csv(inputs.evaluation_episodes, index=False)
+    with pytest.raises(ReportInputError, match="column distance holds non-numeric or non-finite values"):
+        build_report(validate_params({}), inputs, outputs)
+    table.drop(columns="fell").to_csv(inputs.evaluation_episodes, index=False)
+    with pytest.raises(ReportInputError, match=r"missing columns \['fell'\]"):
+        build_report(validate_params({}), inputs, outputs)
+    inputs.evaluation_episodes.unlink()
+    with pytest.raises(ReportInputError, match="episodes.csv: missing"):
+        build_report(validate_params({}), inputs, outputs)
+    assert not outputs.readme.exists()  # nothing written on bad input

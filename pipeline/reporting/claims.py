@@ -14,11 +14,10 @@ stratified by level. Comparison i draws its resamples from stream `report.bootst
    of the peak return; chosen from these same runs, so the comparison favours it) than in the baseline
    (fixed rate, c2 = 0: plain PPO), measured under the stochastic policy against the GAE(lambda) targets the
    critic was trained on (`pipeline.teacher.value_error`);
-4. the student nearly as good as the teacher: success per episode (no fall) at most the student bar's
-   fall-rate gap below the teacher's (a non-inferiority margin). The evaluate stage stores per-level
-   rates and means, not per-episode distances: success per episode is rebuilt from the rates and the
-   episode counts (exact for 0/1 outcomes); distance enters as the per-level ratio of means, without an
-   interval.
+4. the student nearly as good as the teacher, over the evaluation episodes of every level (the evaluate
+   stage's `episodes.csv`): success per episode (no fall) at most the student bar's fall-rate gap below the
+   teacher's, and distance per episode at least the bar's fraction of the teacher's (ratio of the means,
+   non-inferiority margins both). The evidence gives each level's distance ratio with its interval.
 """
 
 from dataclasses import dataclass, field
@@ -29,7 +28,7 @@ import pandas as pd
 from pipeline.evaluation.comparison import compare_with_teacher, meets_bar
 from pipeline.params import LEVEL_NAMES, Params
 from pipeline.params.student import STUDENT_BAR_DISTANCE_RATIO, STUDENT_BAR_FALL_RATE_GAP
-from pipeline.reporting.stats import Comparison, compare_arms, iqm
+from pipeline.reporting.stats import Comparison, compare_arms, iqm, ratio_of_means, stratified_bootstrap
 from pipeline.seeds import seed_for
 
 BASELINE = ("fixed", 0.0)
@@ -65,6 +64,12 @@ class _Bootstrap:
         seed = seed_for(self.params, "report.bootstrap", self.index)
         self.index += 1
         return compare_arms(*args, seed=seed, resamples=self.params.ablate.bootstrap_resamples, **kwargs)
+
+    def interval(self, statistic, x, y) -> tuple[float, float, float]:
+        """`stats.stratified_bootstrap` of `statistic`, with the next seed of the stream."""
+        seed = seed_for(self.params, "report.bootstrap", self.index)
+        self.index += 1
+        return stratified_bootstrap(statistic, x, y, seed, self.params.ablate.bootstrap_resamples)
 
 
 def arm(runs: pd.DataFrame, column: str, stratum: str) -> dict[object, np.ndarray]:
@@ -143,43 +148,50 @@ def value_error_lower_in_best_setup(runs: pd.DataFrame, bootstrap: _Bootstrap) -
     return Verdict(claim, comparison.verdict, evidence, (comparison,))
 
 
-def _episode_successes(level_metrics: dict) -> np.ndarray:
-    episodes = int(level_metrics["episodes"])
-    successes = round(level_metrics["success_rate"] * episodes)
-    return np.array([1.0] * successes + [0.0] * (episodes - successes))
+def episode_arm(episodes: pd.DataFrame, policy: str, column: str) -> dict[str, np.ndarray]:
+    """Level -> `column` of `policy`'s evaluation episodes there, in curriculum order."""
+    rows = episodes[episodes.policy == policy]
+    return {level: rows.loc[rows.level == level, column].to_numpy(float) for level in LEVEL_NAMES}
 
 
-def student_near_teacher(evaluation: dict, bootstrap: _Bootstrap) -> Verdict:
+def student_near_teacher(episodes: pd.DataFrame, evaluation: dict, bootstrap: _Bootstrap) -> Verdict:
     """Seed claim 4: the proprioceptive student performs nearly as well as the teacher."""
     claim = (f"The student performs nearly as well as the teacher (success per episode at most "
-             f"{STUDENT_BAR_FALL_RATE_GAP * 100:.0f} points below the teacher's, over the levels)")
-    student = {level: _episode_successes(evaluation["student"][level]) for level in LEVEL_NAMES}
-    teacher = {level: _episode_successes(evaluation["teacher"][level]) for level in LEVEL_NAMES}
-    comparison = bootstrap.compare("success per evaluation episode (no fall)", "student", student, "teacher",
-                                   teacher, "greater", statistic="mean", threshold=-STUDENT_BAR_FALL_RATE_GAP)
+             f"{STUDENT_BAR_FALL_RATE_GAP * 100:.0f} points below the teacher's and distance at least "
+             f"{STUDENT_BAR_DISTANCE_RATIO:.2f} of it, over the levels)")
+    success = {policy: {level: 1.0 - falls for level, falls in episode_arm(episodes, policy, "fell").items()}
+               for policy in ("student", "teacher")}
+    distance = {policy: episode_arm(episodes, policy, "distance") for policy in ("student", "teacher")}
+    comparisons = [
+        bootstrap.compare("success per evaluation episode (no fall)", "student", success["student"], "teacher",
+                          success["teacher"], "greater", statistic="mean", threshold=-STUDENT_BAR_FALL_RATE_GAP),
+        bootstrap.compare("distance per evaluation episode (m)", "student", distance["student"], "teacher",
+                          distance["teacher"], "greater", statistic="ratio", threshold=STUDENT_BAR_DISTANCE_RATIO),
+    ]
     rows = compare_with_teacher(evaluation["student"], evaluation["teacher"])
-    bar = []
+    per_level = []
     for level in LEVEL_NAMES:
-        ratio = rows[level]["distance_ratio"]
-        text = "n/a" if ratio is None else f"{ratio:.2f}"
-        bar.append(f"{level} {text}{'' if meets_bar(rows[level]) else ' (misses the bar)'}")
-    evidence = (f"Success rebuilt per episode from the evaluate stage's rates and episode counts (margin "
-                f"{-STUDENT_BAR_FALL_RATE_GAP:+.2f}). Distance ratio of the means "
-                f"(per-episode distances are not stored by the evaluate stage, so no interval; the student bar "
-                f"asks ≥ {STUDENT_BAR_DISTANCE_RATIO:.2f}): " + "; ".join(bar) + ".")
-    return Verdict(claim, comparison.verdict, evidence, (comparison,), unit="episodes per level")
+        ratio, low, high = bootstrap.interval(ratio_of_means, {level: distance["student"][level]},
+                                              {level: distance["teacher"][level]})
+        per_level.append(f"{level} {ratio:.2f} [{low:.2f}, {high:.2f}]"
+                         f"{'' if meets_bar(rows[level]) else ' (misses the bar)'}")
+    evidence = (f"Episodes resampled inside each level (margins {-STUDENT_BAR_FALL_RATE_GAP:+.2f} of success and a "
+                f"distance ratio of {STUDENT_BAR_DISTANCE_RATIO:.2f}). Distance ratio per level, student over "
+                f"teacher [95 %], and the student bar (ratio and fall gap, means): " + "; ".join(per_level) + ".")
+    return Verdict(claim, combine(comparisons), evidence, tuple(comparisons), unit="episodes per level")
 
 
 CLAIM_NAMES = ("adaptive_lr", "entropy", "value_error", "student_near_teacher")
 """Short names of the four claims, in `all_verdicts`' order (the keys of `reports/headline.json`'s claims)."""
 
 
-def all_verdicts(params: Params, runs: pd.DataFrame, evaluation: dict) -> list[Verdict]:
-    """The four claims, in the seed document's order, with one bootstrap stream numbering their comparisons."""
+def all_verdicts(params: Params, runs: pd.DataFrame, evaluation: dict, episodes: pd.DataFrame) -> list[Verdict]:
+    """The four claims, in the seed document's order, with one bootstrap stream numbering their comparisons
+    (`runs`: the ablation's, `evaluation` and `episodes`: the evaluate stage's metrics and episodes table)."""
     bootstrap = _Bootstrap(params)
     return [
         adaptive_beats_fixed(runs, bootstrap),
         entropy_gives_robust_gaits(runs, bootstrap, params.ablate.success_min_distance_m),
         value_error_lower_in_best_setup(runs, bootstrap),
-        student_near_teacher(evaluation, bootstrap),
+        student_near_teacher(episodes, evaluation, bootstrap),
     ]

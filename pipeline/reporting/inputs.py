@@ -2,6 +2,7 @@
 
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from pipeline.errors import PipelineError
@@ -65,3 +66,25 @@ def read_evaluation(path: Path) -> dict:
             if missing:
                 raise ReportInputError(f"{path}: {policy}.{level} lacks {missing}")
     return evaluation
+
+
+EPISODE_COLUMNS = ("policy", "level", "episode", "distance", "fell")
+"""What the report reads of the evaluate stage's `episodes.csv`."""
+
+
+def read_evaluation_episodes(path: Path, evaluation: dict) -> pd.DataFrame:
+    """The evaluate stage's per-episode table, checked against its metrics: every policy and level of
+    `evaluation`, with as many episodes as it counts and finite distances."""
+    table = read_stage_csv(path, EPISODE_COLUMNS)
+    for policy, levels in evaluation.items():
+        for level, metrics in levels.items():
+            rows = table[(table.policy == policy) & (table.level == level)]
+            if len(rows) != int(metrics["episodes"]):
+                raise ReportInputError(f"{path}: {policy} on {level} has {len(rows)} episodes, the metrics count "
+                                       f"{metrics['episodes']} (rerun the evaluate stage: `dvc repro evaluate`)")
+    distances = pd.to_numeric(table.distance, errors="coerce")
+    if not distances.notna().all() or not np.isfinite(distances).all():
+        raise ReportInputError(f"{path}: column distance holds non-numeric or non-finite values")
+    if not table.fell.isin([True, False]).all():
+        raise ReportInputError(f"{path}: column fell must hold True or False, got {sorted(set(table.fell.astype(str)))}")
+    return table.assign(distance=distances.astype(float), fell=table.fell.astype(bool))

@@ -228,6 +228,14 @@ def _digits(metric: str) -> int:
     return 4 if "error" in metric else 2 if "success" in metric else 1
 
 
+def _claimed(c) -> str:
+    """The claimed relation of one comparison: `x > y -0.05`, or for a ratio `x / y > 0.9`."""
+    sign = ">" if c.direction == "greater" else "<"
+    if c.statistic == "ratio":
+        return f"{c.x_name} / {c.y_name} {sign} {c.threshold:g}"
+    return f"{c.x_name} {sign} {c.y_name}" + (f" {c.threshold:+g}" if c.threshold else "")
+
+
 def _claims_section(params: Params, verdicts: list[claims.Verdict]) -> str:
     lines = ["## The seed document's claims", "",
              "Each comparison gives a point estimate and a 95 % interval from a stratified bootstrap "
@@ -236,7 +244,8 @@ def _claims_section(params: Params, verdicts: list[claims.Verdict]) -> str:
              "(episodes inside each level for the student). Estimators as in rliable (Agarwal et al., 2021): the "
              "interquartile mean (IQM) of each arm and its difference, and the probability of improvement "
              "P(X > Y); consistency is the spread (standard deviation over seeds inside a cell); the student's "
-             "0/1 successes are compared by their mean. A comparison **holds** when the interval of the difference "
+             "0/1 successes are compared by their mean and its distances by the ratio of the means (student over "
+             "teacher, judged against the bar's fraction). A comparison **holds** when the interval of the difference "
              "excludes 0 (the margin, for \"nearly as good\") in the claimed direction, is **contradicted** when it "
              "excludes it the other way, and is otherwise **not resolved**; a claim holds when all its comparisons "
              "hold and is contradicted when one is. \"Needed\": runs per cell (episodes per level for the student) "
@@ -252,10 +261,9 @@ def _claims_section(params: Params, verdicts: list[claims.Verdict]) -> str:
         if verdict.comparisons:
             rows = []
             for c in verdict.comparisons:
-                digits = _digits(c.metric)
+                digits = 2 if c.statistic == "ratio" else _digits(c.metric)
                 rows.append([
-                    f"{c.metric} ({c.statistic})", f"{c.x_name} {'>' if c.direction == 'greater' else '<'} {c.y_name}"
-                    + (f" {c.threshold:+g}" if c.threshold else ""),
+                    f"{c.metric} ({c.statistic})", _claimed(c),
                     f"{c.x_name} {_triple(c.x_estimate, digits)}", f"{c.y_name} {_triple(c.y_estimate, digits)}",
                     _triple(c.difference, digits), "" if c.probability is None else _triple(c.probability, 2),
                     c.verdict + (f" ({c.fewest_runs} runs in a cell: interval too narrow)"

@@ -15,7 +15,9 @@ Estimators:
   run of x, one of y) where x's score is higher, ties counting one half (the Mann-Whitney U over the pair
   count); then the mean over strata;
 - spread: the mean over strata of the standard deviation over runs inside a stratum (a stratum needs two
-  runs); "converges more consistently" is a smaller spread.
+  runs); "converges more consistently" is a smaller spread;
+- ratio of means: mean(x) / mean(y) of the pooled scores, for "x reaches at least a fraction of y" (the
+  student's distance against the teacher's); its "difference" is the ratio, judged against the fraction.
 
 Verdict of a claim "x is greater (less) than y [by more than -margin]": **holds** when the whole 95 % interval
 of the difference lies on the claimed side of the threshold (0, or -margin for a "nearly as good" claim),
@@ -99,6 +101,12 @@ def mean_difference(x: Arm, y: Arm):
     """Mean of x's pooled scores minus y's (for 0/1 scores such as per-episode success, where the IQM of a
     rate above 75 % is 1)."""
     return pooled(x).mean(axis=-1) - pooled(y).mean(axis=-1)
+
+
+def ratio_of_means(x: Arm, y: Arm):
+    """Mean of x's pooled scores over y's (NaN where y's mean is 0)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(pooled(y).mean(axis=-1) != 0, pooled(x).mean(axis=-1) / pooled(y).mean(axis=-1), np.nan)
 
 
 def _pair_probability(a: np.ndarray, b: np.ndarray):
@@ -216,17 +224,18 @@ class Comparison:
     fewest_runs: int = 0
     """The fewest runs in any stratum of either arm (below `FEW_RUNS`, the interval is too narrow)."""
     statistic: str = "IQM"
-    """`IQM`, `mean` or `spread`: what is compared."""
+    """`IQM`, `mean`, `spread` or `ratio`: what is compared."""
     threshold: float = 0.0
     """The difference the claim must clear (0, or -margin for "nearly as good")."""
 
 
-STATISTICS = {"IQM": iqm_difference, "mean": mean_difference, "spread": spread_difference}
-"""Compared statistic -> its difference x - y."""
+STATISTICS = {"IQM": iqm_difference, "mean": mean_difference, "spread": spread_difference, "ratio": ratio_of_means}
+"""Compared statistic -> its difference x - y (for "ratio", the ratio x / y)."""
 
 
 def _one_arm(arm: dict, statistic: str, seed: int, resamples: int) -> tuple[float, float, float]:
-    location = {"IQM": lambda a: _iqm(pooled(a)), "mean": lambda a: pooled(a).mean(axis=-1), "spread": spread}
+    mean = lambda a: pooled(a).mean(axis=-1)  # noqa: E731
+    location = {"IQM": lambda a: _iqm(pooled(a)), "mean": mean, "spread": spread, "ratio": mean}
     return stratified_bootstrap(lambda a, _: location[statistic](a), arm, arm, seed, resamples)
 
 
@@ -235,8 +244,9 @@ def compare_arms(
     statistic: str = "IQM", threshold: float = 0.0,
 ) -> Comparison:
     """The claim "x's `statistic` (IQM, mean or spread) is `direction` than y's [by more than `threshold`]",
-    judged by the stratified-bootstrap interval of the difference (module docstring). The arms' own estimates
-    are their IQMs (means for "mean")."""
+    or for "ratio" "mean(x) / mean(y) is `direction` than `threshold`", judged by the stratified-bootstrap
+    interval of the difference (ratio) (module docstring). The arms' own estimates are their IQMs (means for
+    "mean" and "ratio")."""
     if statistic not in STATISTICS:
         raise StatsError(f"statistic must be one of {sorted(STATISTICS)}, got {statistic!r}")
     if direction not in DIRECTIONS:
@@ -248,7 +258,10 @@ def compare_arms(
     judged = verdict(difference[1], difference[2], direction, threshold)
     needed = None
     if judged == "not resolved" and statistic != "spread":
-        needed = seeds_to_resolve(difference[0] - threshold, within_stratum_std(x, y), max(len(x), len(y)))
+        # a ratio's distance to its threshold, in the scores' units: mean(x) - threshold x mean(y)
+        gap = (pooled(x).mean() - threshold * pooled(y).mean() if statistic == "ratio"
+               else difference[0] - threshold)
+        needed = seeds_to_resolve(gap, within_stratum_std(x, y), max(len(x), len(y)))
     return Comparison(
         metric=metric, x_name=x_name, y_name=y_name, direction=direction,
         x_estimate=_one_arm(x, statistic, seed + 2, resamples), y_estimate=_one_arm(y, statistic, seed + 3, resamples),

@@ -8,7 +8,7 @@ import pandas as pd
 import torch
 
 from pipeline.env.observations import ObservationLayout
-from pipeline.evaluation.metrics import level_metrics, value_errors
+from pipeline.evaluation.metrics import episode_metrics, level_metrics, value_errors
 from pipeline.student.export import load_student_policy
 from pipeline.teacher.policy import TeacherPolicy
 from pipeline.evaluation.trace import EpisodeTrace, collect_traces
@@ -25,6 +25,10 @@ COMPARISON_LEVEL = LEVEL_NAMES[-1]
 """The level of the side-by-side recording `teacher_vs_student_<level>.rrd`: the hardest, where the two differ
 most. Both episodes are the first of the level, so they share the seed (the robot, the pushes)."""
 FOOT_NAMES = ("FL", "FR", "RL", "RR")
+EPISODE_COLUMNS = ("policy", "level", "episode", "distance", "fell", "forward_velocity", "steps") + tuple(
+    f"contact_{foot}" for foot in FOOT_NAMES)
+"""The columns of `episodes.csv`: distance in m, forward velocity in m/s (mean over the episode), steps in
+control steps, contact as the fraction of the episode each foot was on the ground."""
 
 
 @dataclass(frozen=True)
@@ -37,6 +41,8 @@ class EvaluateOutputs:
     """The main columns as a Markdown table."""
     run_json: Path
     """Episodes, seed and the recordings written."""
+    episodes_csv: Path
+    """One row per policy x level x episode (`EPISODE_COLUMNS`): what interval estimates over episodes need."""
     timing: Path
     """Wall time and recording sizes (see pipeline/timing.py)."""
     recordings: Path | None
@@ -94,7 +100,7 @@ def run(params: Params, teacher_dir: Path, student_dir: Path, terrain_dir: Path,
     terrains = load_terrains(terrain_dir, "eval")
     teacher = TeacherPolicy(teacher_dir, deterministic=True, layout=ObservationLayout(params.env.observation))
     ensure_writable(files=(outputs.metrics_json, outputs.table_csv, outputs.table_markdown, outputs.run_json,
-                           outputs.timing),
+                           outputs.episodes_csv, outputs.timing),
                     folders=(outputs.recordings,) if outputs.recordings is not None else ())
     results: dict[str, dict[str, dict]] = {name: {} for name in POLICIES}
     sizes: dict[str, int] = {}
@@ -102,12 +108,14 @@ def run(params: Params, teacher_dir: Path, student_dir: Path, terrain_dir: Path,
         outputs.recordings.mkdir(parents=True, exist_ok=True)  # a declared output, even with record: false
     recording = outputs.recordings is not None and settings.record
     compared: dict[str, EpisodeTrace] = {}
+    episode_rows: list[dict] = []
     for name in POLICIES:
         for level in LEVEL_NAMES:
             metrics, traces = evaluate_policy_on_level(
                 name, teacher, student_dir, params, terrains, level, settings.episodes
             )
             results[name][level] = metrics
+            episode_rows += episode_table_rows(name, level, traces)
             if recording:
                 path = record_episode(
                     recording_path(outputs.recordings, name, level), traces[0], terrains.levels[level],
@@ -127,9 +135,23 @@ def run(params: Params, teacher_dir: Path, student_dir: Path, terrain_dir: Path,
     table = metrics_frame(results)
     atomic_write_text(outputs.table_csv, table.to_csv(index=False))
     atomic_write_text(outputs.table_markdown, metrics_markdown(results))
+    atomic_write_text(outputs.episodes_csv, pd.DataFrame(episode_rows, columns=list(EPISODE_COLUMNS)).to_csv(index=False))
     run = {"episodes": settings.episodes, "seed": settings.seed, "recordings": sorted(sizes)}
     atomic_write_text(outputs.run_json, json.dumps(run, indent=2) + "\n")
     return {"metrics": results, "run": run, "timing": clock.write(outputs.timing, recording_bytes=sizes)}
+
+
+def episode_table_rows(policy: str, level: str, traces: list[EpisodeTrace]) -> list[dict]:
+    """The `episodes.csv` rows of one policy on one level, in episode order."""
+    rows = []
+    for index, trace in enumerate(traces):
+        metrics = episode_metrics(trace)
+        rows.append({"policy": policy, "level": level, "episode": index, "distance": metrics["distance"],
+                     "fell": bool(metrics["fell"]), "forward_velocity": metrics["forward_velocity"],
+                     "steps": int(metrics["l"]),
+                     **{f"contact_{foot}": value
+                        for foot, value in zip(FOOT_NAMES, metrics["contact_fraction"], strict=True)}})
+    return rows
 
 
 def metrics_frame(results: dict[str, dict[str, dict]]) -> pd.DataFrame:

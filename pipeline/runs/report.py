@@ -10,7 +10,7 @@ from pipeline.files import atomic_write_text, ensure_writable
 from pipeline.params import Params
 from pipeline.reporting import ablation, claims, figures
 from pipeline.reporting.headline import headline_metrics
-from pipeline.reporting.inputs import read_evaluation, read_stage_csv, read_stage_json
+from pipeline.reporting.inputs import read_evaluation, read_evaluation_episodes, read_stage_csv, read_stage_json
 from pipeline.reporting.readme import ReportData, render_readme
 from pipeline.reporting.timing import timing_summary
 from pipeline.teacher.schedules import KLAdaptiveLR
@@ -28,6 +28,8 @@ class ReportInputs:
     """Per-iteration log of the PPO fine-tuning; an empty file when it was off."""
     evaluation_metrics: Path
     evaluation_run: Path
+    evaluation_episodes: Path
+    """The evaluate stage's `episodes.csv`: one row per policy, level and episode."""
     ablation: Path
     timing: Path
     """The folder of the stages' timing files (`<stage>.json`, `ablate/<variant>.json`)."""
@@ -58,6 +60,7 @@ def run(params: Params, inputs: ReportInputs, outputs: ReportOutputs) -> Path:
     rollouts = read_stage_json(inputs.rollouts_manifest, ("samples",))
     evaluation = read_evaluation(inputs.evaluation_metrics)
     evaluation_run = read_stage_json(inputs.evaluation_run, ("episodes", "seed"))
+    episodes = read_evaluation_episodes(inputs.evaluation_episodes, evaluation)
     expected = list(itertools.product(params.ablate.schedules, params.ablate.ent_coefs, params.ablate.seeds))
     runs = ablation.load_runs(inputs.ablation, expected)
     summary = ablation.summarize_runs(runs)
@@ -78,7 +81,7 @@ def run(params: Params, inputs: ReportInputs, outputs: ReportOutputs) -> Path:
     }
     links = {name: path.relative_to(base).as_posix() if path.is_relative_to(base) else path.as_posix()
              for name, path in figure_paths.items()}
-    verdicts = dict(zip(claims.CLAIM_NAMES, claims.all_verdicts(params, runs, evaluation), strict=True))
+    verdicts = dict(zip(claims.CLAIM_NAMES, claims.all_verdicts(params, runs, evaluation, episodes), strict=True))
     data = ReportData(params, teacher_metrics, student_metrics, rollouts, evaluation, evaluation_run, runs, summary,
                       list(verdicts.values()), inputs.terrain_previews, links)
     headline = headline_metrics(evaluation, {name: verdict.verdict for name, verdict in verdicts.items()})
