@@ -22,6 +22,8 @@ COMMANDS = {
                  "Evaluate teacher and student on every level, with Rerun recordings (stage `evaluate`)."),
     "ablate": ("stages.ablate", "Train and evaluate the teacher ablation grid as Ray tasks (stage `ablate`)."),
     "report": ("stages.report", "Write reports/README.md and reports/headline.json from the stage outputs (stage `report`)."),
+    "ablate-budget": ("stages.ablate_budget",
+                      "Train the default ablation cell in segments: the step budget at which it walks (a tool, not a stage)."),
     "student-sweep": ("stages.student_sweep", "Train the student for several seeds as Ray tasks (a tool, not a stage)."),
     "record": ("stages.record", "Record one policy on one level as a Rerun file (a tool, not a stage)."),
     "params": ("stages.params_tool", "Print the validated, fully defaulted parameters."),
