@@ -13,11 +13,16 @@ def test_bench_json_holds_every_key(tiny_params_file: Path, tmp_path: Path):
     tiny_params = load_params(tiny_params_file)
     table = run(tiny_params, BenchSettings(num_envs=2, num_threads=1, seconds=0.05), path, log=lambda line: None)
     payload = json.loads(path.read_text())
-    assert set(DESCRIPTIONS) | {"ppo_batched_vs_ceiling", "ratios", "iteration_profile_s", "settings"} == set(payload)
+    assert set(DESCRIPTIONS) | {"ppo_batched_vs_ceiling", "ratios", "iteration_profile_s",
+                                                "update_threads_check", "settings"} == set(payload)
     assert set(payload["ratios"]) == set(RATIOS)
     assert all(math.isfinite(payload[name]) and payload[name] > 0 for name in DESCRIPTIONS)
     assert payload["ppo_batched_vs_ceiling"] == payload["ppo_batched"] / payload["ceiling"]
-    assert payload["settings"] == {"num_envs": 2, "num_threads": 1, "seconds": 0.05}
+    assert payload["settings"] == {"num_envs": 2, "num_threads": 1, "seconds": 0.05, "update_threads": 2}
+    check = payload["update_threads_check"]
+    assert check["threads"] == 2 and isinstance(check["repeatable"], bool)
+    assert check["max_abs_difference_to_one_thread"] >= 0.0
+    assert "bit-repeatable" in table or "NOT repeatable" in table
     assert set(payload["iteration_profile_s"]) == set(PHASES)
     assert all(seconds >= 0 for seconds in payload["iteration_profile_s"].values())
     assert "ppo_batched/ceiling" in table and "| update |" in table

@@ -32,12 +32,15 @@ DESCRIPTIONS = {
     "subproc": "gymnasium env x N in SB3 SubprocVecEnv (one process each), random actions",
     "ppo_batched": "SB3 PPO training on the batched environment",
     "ppo_subproc": "SB3 PPO training on SubprocVecEnv",
+    "ppo_batched_update_threads": "SB3 PPO on the batched env, its update on `update_threads` torch threads "
+                                  "(the simulation waits meanwhile; not what training does today)",
 }
 RATIOS = {
     "batched/subproc": ("batched", "subproc", 3.0),
     "batched/ceiling": ("batched", "ceiling", 0.6),
     "ppo_batched/ppo_subproc": ("ppo_batched", "ppo_subproc", 2.0),
     "ppo_batched/ceiling": ("ppo_batched", "ceiling", 0.8),
+    "ppo_batched_update_threads/ceiling": ("ppo_batched_update_threads", "ceiling", 0.8),
 }
 """name: (numerator, denominator, bar the ratio should reach)."""
 
@@ -47,6 +50,8 @@ class BenchSettings:
     num_envs: int
     num_threads: int
     seconds: float
+    update_threads: int = 2
+    """Torch threads of the PPO update in `ppo_batched_update_threads` and `update_threads_check`."""
 
 
 def timed_rate(step: Callable[[], None], steps_per_call: int, seconds: float) -> float:
@@ -104,10 +109,29 @@ class _IterationClock(BaseCallback):
         return len(self.marks) < 3 or self.marks[-1][0] - self.marks[1][0] < self.seconds
 
 
-def ppo_rate(env: VecEnv, params: Params, seconds: float) -> float:
-    """Environment steps per second of PPO (collection + update), over whole iterations after the first."""
+def with_update_threads(model, threads: int):
+    """`model` whose PPO update (`train`) runs on `threads` torch threads, and the rollout on the caller's."""
+    train = model.train
+
+    def threaded_train() -> None:
+        previous = torch.get_num_threads()
+        torch.set_num_threads(threads)
+        try:
+            train()
+        finally:
+            torch.set_num_threads(previous)
+
+    model.train = threaded_train
+    return model
+
+
+def ppo_rate(env: VecEnv, params: Params, seconds: float, update_threads: int | None = None) -> float:
+    """Environment steps per second of PPO (collection + update), over whole iterations after the first
+    (with `update_threads`, the update on that many torch threads)."""
     clock = _IterationClock(seconds)
     model = make_ppo(env, params.teacher, seed_for(params, "teacher.training"))
+    if update_threads is not None:
+        with_update_threads(model, update_threads)
     model.learn(total_timesteps=10**12, callback=clock)
     (t0, n0), (t1, n1) = clock.marks[1], clock.marks[-1]
     return (n1 - n0) / (t1 - t0)
@@ -155,6 +179,31 @@ def iteration_profile(params: Params, terrains: TerrainSet, iterations: int = 3)
     return {name: seconds / iterations for name, seconds in split.items()}
 
 
+def update_threads_check(params: Params, terrains: TerrainSet, threads: int, iterations: int = 2) -> dict:
+    """Whether PPO with its update on `threads` torch threads is bit-repeatable (two runs from the same seed
+    end with identical policy parameters after `iterations` iterations) and whether it equals the one-thread
+    update (its largest parameter difference)."""
+
+    def final_parameters(update_threads: int) -> np.ndarray:
+        env = Go2VecEnv(params.env, terrains, seed=seed_for(params, "teacher.training"))
+        model = with_update_threads(make_ppo(env, params.teacher, seed_for(params, "teacher.training")),
+                                    update_threads)
+        model.learn(total_timesteps=iterations * model.n_steps * env.num_envs)
+        return torch.cat([p.detach().flatten() for p in model.policy.parameters()]).numpy()
+
+    one, first, second = final_parameters(1), final_parameters(threads), final_parameters(threads)
+    return {"threads": threads, "iterations": iterations, "repeatable": bool(np.array_equal(first, second)),
+            "equal_to_one_thread": bool(np.array_equal(one, first)),
+            "max_abs_difference_to_one_thread": float(np.max(np.abs(one - first)))}
+
+
+def format_check(check: dict) -> str:
+    return (f"PPO update on {check['threads']} torch threads, {check['iterations']} iterations from one seed: "
+            f"{'bit-repeatable' if check['repeatable'] else 'NOT repeatable'} over two runs; "
+            f"{'equal to' if check['equal_to_one_thread'] else 'differs from'} the one-thread update "
+            f"(largest parameter difference {check['max_abs_difference_to_one_thread']:.2e}).")
+
+
 def format_profile(profile: dict[str, float]) -> str:
     total = sum(profile.values())
     lines = ["One teacher PPO iteration, mean seconds per phase:", "", "| phase | s | share | what |", "|---|---:|---:|---|"]
@@ -194,6 +243,8 @@ def measure(params: Params, terrains: TerrainSet, settings: BenchSettings, log=p
     finally:
         subproc.close()
     record("ppo_batched", ppo_rate(Go2VecEnv(params.env, terrains), params, settings.seconds))
+    record("ppo_batched_update_threads", ppo_rate(Go2VecEnv(params.env, terrains), params, settings.seconds,
+                                                  settings.update_threads))
     return results
 
 
@@ -205,7 +256,8 @@ def format_table(results: dict[str, float], settings: BenchSettings) -> str:
     """Markdown table of figures and ratios."""
     lines = [
         f"Control steps per second, {settings.num_envs} robots, {settings.num_threads} simulation threads, "
-        f"~{settings.seconds:g} s per figure, 1 torch thread:",
+        f"~{settings.seconds:g} s per figure, 1 torch thread ({settings.update_threads} in the update of "
+        "ppo_batched_update_threads):",
         "",
         "| measurement | steps/s | what |",
         "|---|---:|---|",
@@ -224,9 +276,12 @@ def run(params: Params, settings: BenchSettings, json_path: Path | None = None, 
     terrains = generate_terrain_set(params.terrain, "train")
     results = measure(params, terrains, settings, log=log)
     env_params = params.env.model_copy(update={"num_envs": settings.num_envs, "num_threads": settings.num_threads})
-    profile = iteration_profile(params.model_copy(update={"env": env_params}), terrains)
+    sized = params.model_copy(update={"env": env_params})
+    profile = iteration_profile(sized, terrains)
+    check = update_threads_check(sized, terrains, settings.update_threads)
     if json_path is not None:
         payload = {**results, "ppo_batched_vs_ceiling": results["ppo_batched"] / results["ceiling"],
-                   "ratios": ratios(results), "iteration_profile_s": profile, "settings": settings.__dict__}
+                   "ratios": ratios(results), "iteration_profile_s": profile, "update_threads_check": check,
+                   "settings": settings.__dict__}
         atomic_write_text(json_path, json.dumps(payload, indent=2) + "\n")
-    return format_table(results, settings) + "\n\n" + format_profile(profile)
+    return format_table(results, settings) + "\n\n" + format_profile(profile) + "\n\n" + format_check(check)
