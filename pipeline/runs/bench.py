@@ -204,6 +204,66 @@ def format_check(check: dict) -> str:
             f"(largest parameter difference {check['max_abs_difference_to_one_thread']:.2e}).")
 
 
+PHYSICS_TIMERS = {
+    "collision": "mjTIMER_POS_COLLISION",
+    "constraint_solver": "mjTIMER_CONSTRAINT",
+    "kinematics_and_inertia": ("mjTIMER_POS_KINEMATICS", "mjTIMER_POS_INERTIA"),
+    "making_constraints": "mjTIMER_POS_MAKE",
+}
+"""Share of mj_step spent in each phase: MuJoCo's own timers (the rest is velocity, actuation, integration)."""
+
+
+def physics_profile(params: Params, terrains: TerrainSet, steps: int = 2000) -> dict[str, dict[str, float]]:
+    """Per level, how the ceiling's physics cost splits: one simulation of that level's model stepped
+    `steps` times under the ceiling's random joint commands (put back to the home keyframe when it falls),
+    with the share of mj_step's time in each of `PHYSICS_TIMERS` (MuJoCo's timers), the mean constraint
+    solver iterations and line-search cost evaluations per step (island 0), the mean contacts and the
+    solver's cap."""
+    import mujoco
+
+    from pipeline.params import LEVEL_NAMES
+
+    core = LocomotionCore(params.env.model_copy(update={"num_envs": 1, "num_threads": 1}), terrains)
+    actions = random_actions(1, seed=1)
+    fall_height = params.env.termination.min_base_height
+    profile = {}
+    for level, model in zip(LEVEL_NAMES, core.level_models, strict=True):
+        data = mujoco.MjData(model)
+        mujoco.mj_resetDataKeyframe(model, data, core.home_key)
+        iterations, line_search, contacts = [], [], []
+        for step in range(steps):
+            if step % params.env.substeps == 0:
+                data.ctrl[:] = core.control(actions())[0]
+            mujoco.mj_step(model, data)
+            iterations.append(int(data.solver_niter[0]))
+            line_search.append(int(sum(data.solver[k].neval for k in range(min(iterations[-1], len(data.solver))))))
+            contacts.append(data.ncon)
+            if data.qpos[2] < fall_height:
+                mujoco.mj_resetDataKeyframe(model, data, core.home_key)
+        total = data.timer[mujoco.mjtTimer.mjTIMER_STEP].duration
+        shares = {}
+        for name, timers in PHYSICS_TIMERS.items():
+            timers = (timers,) if isinstance(timers, str) else timers
+            shares[name] = sum(data.timer[getattr(mujoco.mjtTimer, timer)].duration for timer in timers) / total
+        profile[level] = {**{f"{name}_share": share for name, share in shares.items()},
+                          "solver_iterations": float(np.mean(iterations)),
+                          "line_search_evaluations": float(np.mean(line_search)),
+                          "contacts": float(np.mean(contacts)), "max_iterations": int(model.opt.iterations)}
+    return profile
+
+
+def format_physics(profile: dict[str, dict[str, float]]) -> str:
+    lines = ["Physics cost split (one simulation per level, the ceiling's random commands, MuJoCo's timers):", "",
+             "| level | collision | constraint solver | kinematics + inertia | making constraints | solver iterations "
+             "(cap) | line-search evaluations | contacts |", "|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for level, row in profile.items():
+        lines.append(f"| {level} | {row['collision_share']:.0%} | {row['constraint_solver_share']:.0%} | "
+                     f"{row['kinematics_and_inertia_share']:.0%} | {row['making_constraints_share']:.0%} | "
+                     f"{row['solver_iterations']:.1f} ({row['max_iterations']}) | {row['line_search_evaluations']:.1f} | "
+                     f"{row['contacts']:.1f} |")
+    return "\n".join(lines)
+
+
 def format_profile(profile: dict[str, float]) -> str:
     total = sum(profile.values())
     lines = ["One teacher PPO iteration, mean seconds per phase:", "", "| phase | s | share | what |", "|---|---:|---:|---|"]
@@ -279,9 +339,11 @@ def run(params: Params, settings: BenchSettings, json_path: Path | None = None, 
     sized = params.model_copy(update={"env": env_params})
     profile = iteration_profile(sized, terrains)
     check = update_threads_check(sized, terrains, settings.update_threads)
+    physics = physics_profile(sized, terrains)
     if json_path is not None:
         payload = {**results, "ppo_batched_vs_ceiling": results["ppo_batched"] / results["ceiling"],
                    "ratios": ratios(results), "iteration_profile_s": profile, "update_threads_check": check,
-                   "settings": settings.__dict__}
+                   "physics_profile": physics, "settings": settings.__dict__}
         atomic_write_text(json_path, json.dumps(payload, indent=2) + "\n")
-    return format_table(results, settings) + "\n\n" + format_profile(profile) + "\n\n" + format_check(check)
+    return "\n\n".join([format_table(results, settings), format_profile(profile), format_check(check),
+                        format_physics(physics)])
