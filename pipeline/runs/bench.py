@@ -215,7 +215,8 @@ PHYSICS_TIMERS = {
 
 def physics_profile(params: Params, terrains: TerrainSet, steps: int = 2000) -> dict[str, dict[str, float]]:
     """Per level, how the ceiling's physics cost splits: one simulation of that level's model stepped
-    `steps` times under the ceiling's random joint commands (put back to the home keyframe when it falls),
+    `steps` times under the ceiling's random joint commands (put back to the home keyframe when its base
+    drops below the fall height above the terrain under it),
     with the share of mj_step's time in each of `PHYSICS_TIMERS` (MuJoCo's timers), the mean constraint
     solver iterations and line-search cost evaluations per step (island 0), the mean contacts and the
     solver's cap."""
@@ -228,9 +229,15 @@ def physics_profile(params: Params, terrains: TerrainSet, steps: int = 2000) -> 
     fall_height = params.env.termination.min_base_height
     profile = {}
     for level, model in zip(LEVEL_NAMES, core.level_models, strict=True):
+        field = terrains.levels[level]
         data = mujoco.MjData(model)
         mujoco.mj_resetDataKeyframe(model, data, core.home_key)
         iterations, line_search, contacts = [], [], []
+        timed = np.zeros(len(data.timer))  # a reset clears MuJoCo's timers: add them up before each one
+
+        def collect_timers() -> None:
+            timed[:] += [data.timer[k].duration for k in range(len(data.timer))]
+
         for step in range(steps):
             if step % params.env.substeps == 0:
                 data.ctrl[:] = core.control(actions())[0]
@@ -238,13 +245,15 @@ def physics_profile(params: Params, terrains: TerrainSet, steps: int = 2000) -> 
             iterations.append(int(data.solver_niter[0]))
             line_search.append(int(sum(data.solver[k].neval for k in range(min(iterations[-1], len(data.solver))))))
             contacts.append(data.ncon)
-            if data.qpos[2] < fall_height:
+            if data.qpos[2] - field.height_at(data.qpos[:1], data.qpos[1:2])[0] < fall_height:
+                collect_timers()
                 mujoco.mj_resetDataKeyframe(model, data, core.home_key)
-        total = data.timer[mujoco.mjtTimer.mjTIMER_STEP].duration
+        collect_timers()
+        total = timed[mujoco.mjtTimer.mjTIMER_STEP]
         shares = {}
         for name, timers in PHYSICS_TIMERS.items():
             timers = (timers,) if isinstance(timers, str) else timers
-            shares[name] = sum(data.timer[getattr(mujoco.mjtTimer, timer)].duration for timer in timers) / total
+            shares[name] = sum(timed[getattr(mujoco.mjtTimer, timer)] for timer in timers) / total
         profile[level] = {**{f"{name}_share": share for name, share in shares.items()},
                           "solver_iterations": float(np.mean(iterations)),
                           "line_search_evaluations": float(np.mean(line_search)),
