@@ -117,11 +117,13 @@ def put(value: object):
     return ray.put(value)
 
 
-def node_description() -> dict[str, str]:
-    """Where the calling task runs: host name, CPU model and Ray node id (for timing files only)."""
+def node_description() -> dict[str, str | None]:
+    """Where the calling task runs: host name, CPU model and Ray node id (for timing files only; None when
+    called outside Ray, which asking Ray for it would start)."""
     import ray
 
-    return {"host": socket.gethostname(), "cpu": cpu_model(), "ray_node_id": ray.get_runtime_context().get_node_id()}
+    node = ray.get_runtime_context().get_node_id() if ray.is_initialized() else None
+    return {"host": socket.gethostname(), "cpu": cpu_model(), "ray_node_id": node}
 
 
 def cpu_model() -> str:

@@ -55,6 +55,9 @@ def test_one_tiny_probe_evaluates_after_every_segment(tiny_terrain):
     assert np.isfinite(rows[["distance_m", "distance_low_m", "distance_high_m", "fall_rate"]].to_numpy()).all()
     assert (rows.distance_low_m <= rows.distance_m).all() and (rows.distance_m <= rows.distance_high_m).all()
     assert rows.wall_time_s.is_monotonic_increasing and "host" in result["node"]
+    import ray
+
+    assert not ray.is_initialized() and result["node"]["ray_node_id"] is None  # outside Ray: Ray not started
     again = probe_seed(TINY.model_dump(mode="json"), 0, settings.model_dump(mode="json"), pack_folder(tiny_terrain))
     assert [row["distance_m"] for row in again["rows"]] == list(rows.distance_m)  # seeded: the same run
     table = rows.assign(host="h", ray_node_id="n")[list(COLUMNS)]
