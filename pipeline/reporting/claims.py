@@ -60,16 +60,18 @@ class _Bootstrap:
     def __init__(self, params: Params) -> None:
         self.params, self.index = params, 0
 
-    def compare(self, *args, **kwargs) -> Comparison:
+    def _next_seed(self) -> int:
         seed = seed_for(self.params, "report.bootstrap", self.index)
         self.index += 1
-        return compare_arms(*args, seed=seed, resamples=self.params.ablate.bootstrap_resamples, **kwargs)
+        return seed
+
+    def compare(self, *args, **kwargs) -> Comparison:
+        return compare_arms(*args, seed=self._next_seed(), resamples=self.params.ablate.bootstrap_resamples,
+                            **kwargs)
 
     def interval(self, statistic, x, y) -> tuple[float, float, float]:
         """`stats.stratified_bootstrap` of `statistic`, with the next seed of the stream."""
-        seed = seed_for(self.params, "report.bootstrap", self.index)
-        self.index += 1
-        return stratified_bootstrap(statistic, x, y, seed, self.params.ablate.bootstrap_resamples)
+        return stratified_bootstrap(statistic, x, y, self._next_seed(), self.params.ablate.bootstrap_resamples)
 
 
 def arm(runs: pd.DataFrame, column: str, stratum: str) -> dict[object, np.ndarray]:

@@ -29,7 +29,7 @@ from pipeline.evaluation.episodes import run_episodes, summarize
 from pipeline.files import atomic_write_text, ensure_writable
 from pipeline.params import LEVEL_NAMES, Params, validate_params
 from pipeline.params.base import StrictModel
-from pipeline.reporting.stats import stratified_bootstrap
+from pipeline.reporting.stats import pooled, stratified_bootstrap
 from pipeline.seeds import seed_for
 from pipeline.terrain.store import load_terrains
 
@@ -75,8 +75,7 @@ def default_cell(params: Params) -> tuple[str, float]:
 def distance_interval(distances: np.ndarray, seed: int, resamples: int) -> tuple[float, float, float]:
     """Mean distance and its 95 % bootstrap interval over the episodes."""
     arm = {LEVEL: np.asarray(distances, float)}
-    return stratified_bootstrap(lambda x, _: np.concatenate(list(x.values()), axis=-1).mean(axis=-1), arm, arm,
-                                seed, resamples)
+    return stratified_bootstrap(lambda x, _: pooled(x).mean(axis=-1), arm, arm, seed, resamples)
 
 
 def probe_seed(raw_params: dict, seed: int, raw_settings: dict, terrain: dict[str, bytes]) -> dict:

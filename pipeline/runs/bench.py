@@ -20,7 +20,7 @@ from pipeline.env.core import LocomotionCore
 from pipeline.env.gym_env import Go2TerrainEnv
 from pipeline.env.vec_env import Go2VecEnv
 from pipeline.files import atomic_write_text
-from pipeline.params import Params
+from pipeline.params import LEVEL_NAMES, Params
 from pipeline.seeds import seed_for
 from pipeline.teacher.ppo import make_ppo
 from pipeline.terrain.store import TerrainSet, generate_terrain_set
@@ -221,8 +221,6 @@ def physics_profile(params: Params, terrains: TerrainSet, steps: int = 2000) -> 
     solver iterations and line-search cost evaluations per step (island 0), the mean contacts and the
     solver's cap."""
     import mujoco
-
-    from pipeline.params import LEVEL_NAMES
 
     core = LocomotionCore(params.env.model_copy(update={"num_envs": 1, "num_threads": 1}), terrains)
     actions = random_actions(1, seed=1)
