@@ -107,6 +107,20 @@ NAN, INF = float("nan"), float("inf")
          r"env\.observation\.groups .* must include 'command': the student reads the yaw-rate command"),
         ({"env": {"reward": {"weights": {"forward_velocity": 0, "body_motion": 0, "joint_velocity": 0,
                                          "joint_torque": 0}}}}, r"every reward term has weight 0"),
+        # the ablation's perturbed evaluation
+        ({"ablate": {"perturbation": {"levels": ["steep_slopes", "stairs"]}}},
+         r"ablate\.perturbation\.levels: unknown level\(s\) \['stairs'\]; levels: \['flat', 'gentle_slopes', "
+         r"'steep_slopes', 'hills_rough'\]"),
+        ({"ablate": {"perturbation": {"levels": []}}}, r"ablate\.perturbation\.levels: must list at least one level"),
+        ({"ablate": {"perturbation": {"levels": ["flat", "flat"]}}}, r"ablate\.perturbation\.levels: .* none twice"),
+        ({"ablate": {"perturbation": {"friction": 0}}},
+         r"ablate\.perturbation\.friction: Input should be greater than 0 \(got 0\)"),
+        ({"ablate": {"perturbation": {"friction": 3.5}}}, r"ablate\.perturbation\.friction: Input should be less"),
+        ({"ablate": {"perturbation": {"push_velocity": -0.5}}},
+         r"ablate\.perturbation\.push_velocity: Input should be greater than or equal to 0 \(got -0\.5\)"),
+        ({"ablate": {"perturbation": {"push_interval_s": 0}}}, r"ablate\.perturbation\.push_interval_s: Input should"),
+        ({"ablate": {"perturbation": {"episodes": 0}}}, r"ablate\.perturbation\.episodes: Input should be greater"),
+        ({"ablate": {"perturbation": {"pushes": 1.0}}}, r"ablate\.perturbation\.pushes: unknown key"),
     ],
 )
 def test_non_finite_and_absurd_values_are_refused_by_key(raw, expected):
@@ -138,3 +152,12 @@ def test_a_file_that_is_not_utf8_is_named(tmp_path: Path):
     path.write_bytes(b"env:\n  num_envs: 4 \xff\n")
     with pytest.raises(ParamsError, match=r"params\.yaml: not UTF-8 text \(byte 19"):
         load_params(path)
+
+
+def test_perturbation_defaults_and_episodes_fall_back_to_the_evaluations():
+    ablate = validate_params({"ablate": {"eval_episodes": 6}}).ablate
+    perturbation = ablate.perturbation
+    assert perturbation.levels == ("steep_slopes", "hills_rough") and set(perturbation.levels) <= set(LEVEL_NAMES)
+    assert (perturbation.push_velocity, perturbation.push_interval_s, perturbation.friction) == (1.0, 4.0, 0.3)
+    assert perturbation.episodes is None and ablate.perturbation_episodes == 6
+    assert validate_params({"ablate": {"perturbation": {"episodes": 3}}}).ablate.perturbation_episodes == 3

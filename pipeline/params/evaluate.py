@@ -2,9 +2,14 @@
 
 from typing import Literal, Self
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from pipeline.params.base import StrictModel
+from pipeline.params.env import RANDOMIZATION_BOUNDS, RandomizationParams
+from pipeline.params.terrain import LEVEL_NAMES
+
+_TRAINING_RANDOMIZATION = RandomizationParams()
+_FRICTION_LOWEST, _FRICTION_HIGHEST, _ = RANDOMIZATION_BOUNDS["friction"]
 
 
 class EvaluateParams(StrictModel):
@@ -19,6 +24,45 @@ class EvaluateParams(StrictModel):
     """Write one Rerun recording per policy and level (the first episode)."""
     recording_mesh_vertices: int = Field(6_000, ge=4)
     """Vertex budget of the terrain mesh in each recording (keeps files small enough to share)."""
+
+
+class PerturbationParams(StrictModel):
+    """Each ablation variant evaluated once more under perturbations it was not trained for
+    (`pipeline/evaluation/perturbation.py`): harder pushes, and lower ground friction, on the hard levels.
+    Mass and motor strength stay randomized as in training (`env.randomization`)."""
+
+    levels: tuple[str, ...] = ("steep_slopes", "hills_rough")
+    """Levels evaluated under each perturbation (names of `LEVEL_NAMES`): the two hard ones by default, where a
+    gait has the least margin to lose. Level k of `LEVEL_NAMES` is seeded like the unperturbed evaluation's
+    level k, from its own stream (`ablate.perturbed`), so every variant meets the same perturbed robots."""
+    push_velocity: float = Field(1.0, ge=0.0, le=3.0)
+    """Largest horizontal velocity change of a push in the `pushes` evaluation, m/s: 1.0, two and a half times
+    the largest push of training (`env.randomization.push_velocity`, 0.4 m/s), so the gait must recover from
+    kicks it has not met."""
+    push_interval_s: float = Field(4.0, gt=0.0)
+    """Seconds between pushes in the `pushes` evaluation: 4 s, twice as often as in training (8 s), so a 20 s
+    episode gets four pushes (at 4, 8, 12 and 16 s) instead of two."""
+    friction: float = Field(0.3, gt=_FRICTION_LOWEST, le=_FRICTION_HIGHEST)
+    """Ground sliding friction of every robot in the `low_friction` evaluation, in (0, 3]: 0.3, half the lowest
+    friction of training (0.6, `env.randomization.friction`), like wet or icy ground."""
+    episodes: int | None = Field(None, ge=1)
+    """Episodes per perturbation and level (null: `ablate.eval_episodes`, the unperturbed evaluation's count)."""
+
+    @field_validator("levels")
+    @classmethod
+    def _known_distinct_levels(cls, levels: tuple[str, ...]) -> tuple[str, ...]:
+        unknown = [level for level in levels if level not in LEVEL_NAMES]
+        if unknown:
+            raise ValueError(f"unknown level(s) {unknown}; levels: {list(LEVEL_NAMES)}")
+        if not levels or len(set(levels)) != len(levels):
+            raise ValueError("must list at least one level, none twice")
+        return levels
+
+
+# The defaults' docstrings compare them with training's randomization; keep them beyond it.
+assert PerturbationParams().push_velocity > _TRAINING_RANDOMIZATION.push_velocity
+assert PerturbationParams().push_interval_s < _TRAINING_RANDOMIZATION.push_interval_s
+assert PerturbationParams().friction < _TRAINING_RANDOMIZATION.friction[0]
 
 
 class AblateParams(StrictModel):
@@ -54,6 +98,9 @@ class AblateParams(StrictModel):
     success_min_distance_m: float = Field(5.0, ge=0.0)
     """An evaluation episode succeeds when the robot does not fall *and* its base moves at least this far
     forward, m (5 m in a 20 s episode is 0.25 m/s; a robot that stands still does not succeed)."""
+    perturbation: PerturbationParams = PerturbationParams()
+    """Every variant also evaluated under harder pushes and low friction on the hard levels (claim 2's
+    robustness under perturbation)."""
     bootstrap_seed: int = Field(0, ge=0)
     """Seed of the report's stratified bootstrap of the claims (stream `report.bootstrap`)."""
     bootstrap_resamples: int = Field(2000, ge=100)
@@ -73,3 +120,9 @@ class AblateParams(StrictModel):
             raise ValueError(f"ablate.local_cpus ({self.local_cpus}) is less than ablate.cpus_per_variant "
                              f"({self.cpus_per_variant}): no variant would fit on the local Ray instance")
         return self
+
+    @property
+    def perturbation_episodes(self) -> int:
+        """Episodes per perturbation and level: `perturbation.episodes`, else `eval_episodes`."""
+        episodes = self.perturbation.episodes
+        return self.eval_episodes if episodes is None else episodes
