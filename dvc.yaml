@@ -348,6 +348,7 @@ stages:
       - pipeline/evaluation/__init__.py
       - pipeline/evaluation/episodes.py
       - pipeline/evaluation/metrics.py
+      - pipeline/evaluation/perturbation.py
       - pipeline/evaluation/trace.py
       - pipeline/files.py
       - pipeline/hashing.py

@@ -34,6 +34,7 @@ STREAMS: dict[str, Stream] = {
     "student.evaluation": Stream("student.seed", 20_000, 1, "the student stage's comparison, level k: + k"),
     "ablate.evaluation": Stream("ablate.eval_seed", 0, 1, "every ablation variant's evaluation, level k: + k"),
     "ablate.value_error": Stream("ablate.eval_seed", 500, 1, "every variant's value-error episodes, level k: + k"),
+    "ablate.perturbed": Stream("ablate.eval_seed", 1_000, 1, "every variant's perturbed episodes, level k: + k"),
     "report.bootstrap": Stream("ablate.bootstrap_seed", 0, 10, "the claims' bootstrap, comparison i: + 10 i"),
     "evaluate.episodes": Stream("evaluate.seed", 0, 1, "the evaluate stage's episodes, level k: + k"),
     "collection.level": Stream(None, 0, 1000, "one level of a collection (rollouts, DAgger): + 1000 k"),

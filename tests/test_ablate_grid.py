@@ -12,6 +12,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from pipeline.cluster import ClusterError, connect
@@ -70,6 +71,7 @@ def test_the_config_record_holds_what_the_variant_computes_and_not_where_it_runs
     assert record["params"]["env"]["num_threads"] == TINY.ablate.cpus_per_variant
     assert record == variant_config(_with(TINY, local_cpus=7), "fixed", 0.0, 0, {"train": {}}, "code")
     assert record != variant_config(_with(TINY, eval_episodes=3), "fixed", 0.0, 0, {"train": {}}, "code")
+    assert record != variant_config(_with(TINY, perturbation={"friction": 0.2}), "fixed", 0.0, 0, {"train": {}}, "code")
     assert record != variant_config(TINY, "fixed", 0.0, 0, {"train": {}}, "other code")
     assert record != variant_config(TINY, "fixed", 0.0, 0, {"train": {"x": 1}}, "code")
 
@@ -122,6 +124,14 @@ def test_a_local_run_trains_every_variant_and_records_where(local_run):
         assert {"wall_time_s", "host", "cpu", "ray_node_id", "cpus"} <= set(timing)
         assert timing["host"] == socket.gethostname() and timing["cpus"] == 1
         assert "host" not in (root / "ablate" / variant / SUMMARY_FILE).read_text()
+        summary = json.loads((root / "ablate" / variant / SUMMARY_FILE).read_text())
+        perturbed = summary["perturbed"]  # every variant also evaluated under pushes and low friction
+        assert {kind: list(levels) for kind, levels in perturbed.items()} == {
+            "pushes": ["steep_slopes", "hills_rough"], "low_friction": ["steep_slopes", "hills_rough"]}
+        assert perturbed["pushes"]["hills_rough"]["episodes"] == TINY.ablate.eval_episodes
+        assert summary["pushes_success"] == np.mean([perturbed["pushes"][level]["success_rate"]
+                                                     for level in ("steep_slopes", "hills_rough")])
+        assert 0.0 <= summary["low_friction_success"] <= 1.0
 
 
 def test_a_finished_variant_is_not_rerun_and_a_new_seed_trains_alone(local_run, tiny_terrain: Path, tmp_path: Path):

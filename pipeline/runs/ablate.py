@@ -1,4 +1,5 @@
-"""One variant of the `ablate` stage: train one teacher variant at the reduced budget, evaluate, summarize.
+"""One variant of the `ablate` stage: train one teacher variant at the reduced budget, evaluate it on every
+level and under perturbation on the hard ones (`pipeline/evaluation/perturbation.py`), summarize.
 
 `pipeline/runs/ablate_grid.py` runs this for every variant of the grid, as Ray tasks."""
 
@@ -8,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.evaluation.episodes import evaluate_levels
+from pipeline.evaluation.perturbation import evaluate_perturbed, mean_success
 from pipeline.files import atomic_write_text, ensure_writable
 from pipeline.params import LEVEL_NAMES, Params
 from pipeline.seeds import seed_for
@@ -32,10 +34,12 @@ def run_variant(
     manifest = train_teacher(
         variant, terrain_dir, TeacherOutputs(out / "model", checkpoints, out / "training.csv"), show_progress=False
     )
-    levels = evaluate_levels(
-        TeacherPolicy(out / "model"), variant.env, eval_terrains, params.ablate.eval_episodes,
-        seed=seed_for(params, "ablate.evaluation"), min_distance_m=params.ablate.success_min_distance_m,
-    )
+    policy, settings = TeacherPolicy(out / "model"), params.ablate
+    levels = evaluate_levels(policy, variant.env, eval_terrains, settings.eval_episodes,
+                             seed=seed_for(params, "ablate.evaluation"), min_distance_m=settings.success_min_distance_m)
+    perturbed = evaluate_perturbed(policy, variant.env, eval_terrains, settings.perturbation,
+                                   settings.perturbation_episodes, seed=seed_for(params, "ablate.perturbed"),
+                                   min_distance_m=settings.success_min_distance_m)
     summary = {
         "variant": variant_name(schedule, ent_coef, seed),
         "schedule": schedule,
@@ -47,6 +51,9 @@ def run_variant(
         "hardest_level_success": levels[LEVEL_NAMES[-1]]["success_rate"],
         "mean_success": float(np.mean([levels[level]["success_rate"] for level in LEVEL_NAMES])),
         "levels": levels,
+        "pushes_success": mean_success(perturbed, "pushes"),
+        "low_friction_success": mean_success(perturbed, "low_friction"),
+        "perturbed": perturbed,
         "value_error": measure_value_error(out / "model", variant.env, variant.teacher.ppo, eval_terrains,
                                            params.ablate.eval_episodes, seed_for(params, "ablate.value_error")),
     }
