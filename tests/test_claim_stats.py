@@ -121,7 +121,9 @@ def test_bad_input_is_named():
         stratified_bootstrap(iqm_difference, good, good, seed=0, resamples=0)
 
 
-def runs_frame(adaptive_peak: float, fixed_peak: float, seeds: int = 5) -> pd.DataFrame:
+def runs_frame(adaptive_peak: float, fixed_peak: float, seeds: int = 5, perturbed_effect: float = 0.4) -> pd.DataFrame:
+    """Runs of a 2 x 2 grid; entropy adds 0.4 to every unperturbed success and `perturbed_effect` to the
+    success under pushes and on low friction."""
     rng = np.random.default_rng(4)
     rows = []
     for schedule, peak in (("adaptive", adaptive_peak), ("fixed", fixed_peak)):
@@ -135,6 +137,8 @@ def runs_frame(adaptive_peak: float, fixed_peak: float, seeds: int = 5) -> pd.Da
                              "hardest_level_success": 0.4 + 0.4 * (ent_coef > 0) + rng.normal(0, 0.02),
                              "value_l2_error": (0.1 if (schedule, ent_coef) == ("adaptive", 0.01)
                                                 else 0.5 + rng.normal(0, 0.01)),
+                             "pushes_success": 0.3 + perturbed_effect * (ent_coef > 0) + rng.normal(0, 0.02),
+                             "low_friction_success": 0.2 + perturbed_effect * (ent_coef > 0) + rng.normal(0, 0.02),
                              "success_min_distance_m": 5.0})
     return pd.DataFrame(rows)
 
@@ -172,6 +176,35 @@ def test_claims_on_constructed_runs():
     assert contradicted[0].comparisons[0].verdict == "contradicted" and contradicted[0].verdict == "contradicted"
     assert contradicted[3].verdict == "contradicted"  # 50 points below the teacher: beyond the 5-point margin
     assert best_setup(runs_frame(100.0, 200.0)) == ("fixed", 0.01)
+
+
+def test_entropy_claim_compares_success_under_pushes_and_low_friction():
+    params = validate_params({"ablate": {"bootstrap_resamples": 300, "perturbation": {"friction": 0.25}}})
+    second = all_verdicts(params, runs_frame(200.0, 100.0), perfect_evaluation(1.0),
+                          episodes_of(perfect_evaluation(1.0)))[1]
+    metrics = [c.metric for c in second.comparisons]
+    assert metrics == ["success averaged over the levels", "success on hills_rough",
+                       "success under pushes (up to 1 m/s every 4 s)", "success on ground of friction 0.25"]
+    assert [c.verdict for c in second.comparisons] == ["holds"] * 4 and second.verdict == "holds"
+    assert all(c.strata == 2 and c.runs == (10, 10) for c in second.comparisons)  # stratified by schedule
+    assert "the mean success over steep_slopes and hills_rough" in second.evidence
+    # entropy that helps without perturbation but hurts under it: the perturbed comparisons decide the verdict
+    hurt = all_verdicts(params, runs_frame(200.0, 100.0, perturbed_effect=-0.2), perfect_evaluation(1.0),
+                        episodes_of(perfect_evaluation(1.0)))[1]
+    assert [c.verdict for c in hurt.comparisons] == ["holds", "holds", "contradicted", "contradicted"]
+    assert hurt.verdict == "contradicted"
+
+
+@pytest.mark.parametrize("missing", ["column", "nan"])
+def test_entropy_claim_on_summaries_without_perturbation_skips_those_comparisons(missing):
+    runs = runs_frame(200.0, 100.0, perturbed_effect=-0.2)
+    runs = (runs.drop(columns=["pushes_success", "low_friction_success"]) if missing == "column"
+            else runs.assign(pushes_success=np.nan, low_friction_success=np.nan))
+    second = all_verdicts(validate_params({"ablate": {"bootstrap_resamples": 100}}), runs, perfect_evaluation(1.0),
+                          episodes_of(perfect_evaluation(1.0)))[1]
+    assert [c.metric for c in second.comparisons] == ["success averaged over the levels", "success on hills_rough"]
+    assert second.verdict == "holds"
+    assert "no evaluation under perturbation" in second.evidence and "rerun the ablation" in second.evidence
 
 
 def test_claims_without_value_errors_say_so():

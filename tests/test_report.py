@@ -47,16 +47,34 @@ def training_rows(scale: float, n: int = 12) -> list[dict]:
              **{f"level_{name}": 0.25 for name in LEVEL_NAMES}} for i in range(n)]
 
 
-def write_variant(folder: Path, schedule: str, ent_coef: float, seed: int, scale: float, success: float) -> None:
+def write_variant(folder: Path, schedule: str, ent_coef: float, seed: int, scale: float, success: float,
+                  perturbed_success: float | None = None) -> None:
+    """A variant's folder as `quadrl ablate` writes it; without `perturbed_success`, as an older ablate wrote
+    it (no evaluation under perturbation)."""
     name = variant_name(schedule, ent_coef, seed)
-    (folder / name).mkdir(parents=True)
+    (folder / name).mkdir(parents=True, exist_ok=True)
     rows = training_rows(scale)
     pd.DataFrame(rows).to_csv(folder / name / "training.csv", index=False)
     summary = {"variant": name, "schedule": schedule, "ent_coef": ent_coef, "seed": seed, "timesteps": 768,
                **summarize_training(rows), "hardest_level_success": success,
                "mean_success": success, "levels": {level: level_result(10.0 * success, 1 - success)
                                                    for level in LEVEL_NAMES}}
+    if perturbed_success is not None:
+        perturbed = {level: level_result(10.0 * perturbed_success, 1 - perturbed_success)
+                     for level in ("steep_slopes", "hills_rough")}
+        summary.update(pushes_success=perturbed_success, low_friction_success=perturbed_success - 0.05,
+                       perturbed={"pushes": perturbed, "low_friction": perturbed})
     (folder / name / "metrics.json").write_text(json.dumps(summary))
+
+
+def write_grid(folder: Path, perturbed_effect: float | None) -> None:
+    """The 2 x 2 x 2 grid of the fixture: entropy adds 0.5 to the success, and `perturbed_effect` to the
+    success under perturbation (None: summaries without it)."""
+    for schedule, scale in (("fixed", 1.0), ("adaptive", 2.0)):
+        for ent_coef, success in ((0.0, 0.25), (0.01, 0.75)):
+            for seed in (0, 1):
+                perturbed = None if perturbed_effect is None else 0.3 + perturbed_effect * (ent_coef > 0) + 0.01 * seed
+                write_variant(folder, schedule, ent_coef, seed, scale + 0.01 * seed, success + 0.01 * seed, perturbed)
 
 
 @pytest.fixture
@@ -91,10 +109,7 @@ def stage_outputs(tmp_path: Path) -> tuple[ReportInputs, ReportOutputs]:
     rollouts.mkdir()
     (rollouts / "manifest.json").write_text(json.dumps({"samples": 96}))
     ablation = tmp_path / "ablate"
-    for schedule, scale in (("fixed", 1.0), ("adaptive", 2.0)):
-        for ent_coef, success in ((0.0, 0.25), (0.01, 0.75)):
-            for seed in (0, 1):
-                write_variant(ablation, schedule, ent_coef, seed, scale + 0.01 * seed, success + 0.01 * seed)
+    write_grid(ablation, perturbed_effect=0.4)
     inputs = ReportInputs(reports / "terrain", reports / "teacher" / "training.csv",
                           reports / "teacher" / "metrics.json", rollouts / "manifest.json",
                           reports / "student" / "training.csv", reports / "student" / "metrics.json",
@@ -116,6 +131,10 @@ def test_report_renders_tables_figures_and_verdicts(stage_outputs):
     assert "especially on the hardest level: **not resolved**" in readme
     assert "gives more robust gaits (success: no fall and at least 5 m forward): **holds**" in readme
     assert "before success needed a distance" in readme  # these summaries have no success distance
+    assert "| success under pushes (up to 1 m/s every 4 s) (IQM) | c2>0 > c2=0 |" in readme
+    assert "| success on ground of friction 0.3 (IQM) | c2>0 > c2=0 |" in readme
+    assert "the mean success over steep_slopes and hills_rough, with pushes of up to 1 m/s every 4 s" in readme
+    assert "| success (pushes) | success (low friction) |" in readme
     assert "baseline (fixed rate, c2 = 0): **not resolved**" in readme and "rerun the ablation" in readme
     assert "distance at least 0.90 of it, over the levels): **holds**" in readme
     assert "| distance per evaluation episode (m) (ratio) | student / teacher > 0.9 |" in readme
@@ -139,6 +158,29 @@ def test_report_renders_tables_figures_and_verdicts(stage_outputs):
     assert headline["flat"] == {"distance_ratio": 0.95, "fall_rate_gap": 0.0, "teacher_distance": 20.0,
                                 "student_distance": 19.0, "teacher_fall_rate": 0.0, "student_fall_rate": 0.0}
     assert len(list((outputs.ablation_tables / "curves").glob("*.csv"))) == 4
+
+
+def test_success_under_perturbation_decides_the_entropy_claim(stage_outputs):
+    inputs, outputs = stage_outputs
+    write_grid(inputs.ablation, perturbed_effect=-0.2)  # entropy helps unperturbed, hurts under perturbation
+    readme = build_report(validate_params({}), inputs, outputs).read_text()
+    assert "gives more robust gaits (success: no fall and at least 5 m forward): **contradicted**" in readme
+    assert json.loads(outputs.headline.read_text())["claims"]["entropy"] == "contradicted"
+    runs = pd.read_csv(outputs.ablation_tables / "runs.csv")
+    assert runs.loc[runs.ent_coef > 0, "pushes_success"].max() < runs.loc[runs.ent_coef == 0, "pushes_success"].min()
+    summary = pd.read_csv(outputs.ablation_tables / "summary.csv").set_index(["schedule", "ent_coef"])
+    assert summary.loc[("fixed", 0.01), "low_friction_success_mean"] == pytest.approx(0.1 + 0.005 - 0.05)
+
+
+def test_summaries_of_an_older_ablate_skip_the_perturbed_comparisons(stage_outputs):
+    inputs, outputs = stage_outputs
+    write_grid(inputs.ablation, perturbed_effect=None)
+    readme = build_report(validate_params({}), inputs, outputs).read_text()
+    assert "gives more robust gaits (success: no fall and at least 5 m forward): **holds**" in readme
+    assert "success under pushes" not in readme and "success on ground of friction" not in readme
+    assert "no evaluation under perturbation (written by an older `quadrl ablate`)" in readme
+    assert "comparisons under pushes and low friction are skipped (rerun the ablation)" in readme
+    assert pd.read_csv(outputs.ablation_tables / "runs.csv").pushes_success.isna().all()
 
 
 def test_report_without_finetuning_draws_only_the_imitation_panel(stage_outputs):

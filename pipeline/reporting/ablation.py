@@ -14,7 +14,7 @@ from pipeline.errors import PipelineError
 RUN_COLUMNS = ("variant", "schedule", "ent_coef", "seed", "timesteps", "peak_return",
                "final_return", "final_value_loss", "final_learning_rate", "hardest_level_success", "mean_success")
 COMPARED = ("peak_return", "final_return", "final_value_loss", "hardest_level_success", "mean_success",
-            "hardest_level_distance", "mean_distance", "value_l2_error")
+            "hardest_level_distance", "mean_distance", "value_l2_error", "pushes_success", "low_friction_success")
 """Columns summarized as mean and spread over seeds."""
 
 
@@ -40,6 +40,8 @@ def _run_row(variant: Path, rerun: str) -> dict:
             "hardest_level_distance": distances[-1], "mean_distance": float(np.mean(distances)),
             # Optional: summaries written before these were measured read as NaN (the claims say so).
             "value_l2_error": float(value_error.get("lambda_l2_error", np.nan)),
+            "pushes_success": float(summary.get("pushes_success", np.nan)),
+            "low_friction_success": float(summary.get("low_friction_success", np.nan)),
             "success_min_distance_m": float(summary["levels"][LEVEL_NAMES[-1]].get("success_min_distance_m", np.nan))}
 
 

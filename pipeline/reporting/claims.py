@@ -9,7 +9,10 @@ stratified by level. Comparison i draws its resamples from stream `report.bootst
 1. adaptive vs fixed learning rate: higher peak return (IQM), smaller spread of the final return over seeds,
    and farther on the hardest level (IQM of the evaluation distance);
 2. entropy c2 = 0.01 vs 0: higher success, averaged over levels and on the hardest level, where success
-   needs no fall and `ablate.success_min_distance_m` of forward distance;
+   needs no fall and `ablate.success_min_distance_m` of forward distance, and higher success under
+   perturbation, averaged over `ablate.perturbation.levels`: under pushes harder and more frequent than in
+   training, and on low-friction ground (`pipeline.evaluation.perturbation`; skipped, with a note to rerun
+   the ablation, for summaries written before it was measured);
 3. value-function L2 error lower in the best setup (the cell other than the baseline with the highest IQM
    of the peak return; chosen from these same runs, so the comparison favours it) than in the baseline
    (fixed rate, c2 = 0: plain PPO), measured under the stochastic policy against the GAE(lambda) targets the
@@ -27,6 +30,7 @@ import pandas as pd
 
 from pipeline.evaluation.comparison import compare_with_teacher, meets_bar
 from pipeline.params import LEVEL_NAMES, Params
+from pipeline.params.evaluate import PerturbationParams
 from pipeline.params.student import STUDENT_BAR_DISTANCE_RATIO, STUDENT_BAR_FALL_RATE_GAP
 from pipeline.reporting.stats import Comparison, compare_arms, iqm, ratio_of_means, stratified_bootstrap
 from pipeline.seeds import seed_for
@@ -99,25 +103,47 @@ def adaptive_beats_fixed(runs: pd.DataFrame, bootstrap: _Bootstrap) -> Verdict:
     return Verdict(claim, combine(comparisons), f"Runs per cell ({cells}).", tuple(comparisons))
 
 
-def entropy_gives_robust_gaits(runs: pd.DataFrame, bootstrap: _Bootstrap, min_distance_m: float) -> Verdict:
-    """Seed claim 2: c2 = 0.01 finds more robust gaits than c2 = 0 (success = no fall and a distance)."""
+PERTURBED_COLUMNS = ("pushes_success", "low_friction_success")
+"""Columns of the runs with the success under each perturbation, mean over `ablate.perturbation.levels`."""
+
+
+def perturbed_metrics(perturbation: PerturbationParams) -> dict[str, str]:
+    """Column of `PERTURBED_COLUMNS` -> the name of its comparison in claim 2, with the perturbation's values."""
+    return {"pushes_success": f"success under pushes (up to {perturbation.push_velocity:g} m/s every "
+                              f"{perturbation.push_interval_s:g} s)",
+            "low_friction_success": f"success on ground of friction {perturbation.friction:g}"}
+
+
+def entropy_gives_robust_gaits(runs: pd.DataFrame, bootstrap: _Bootstrap, min_distance_m: float,
+                               perturbation: PerturbationParams) -> Verdict:
+    """Seed claim 2: c2 = 0.01 finds more robust gaits than c2 = 0 (success = no fall and a distance), also
+    under pushes and on low friction (`perturbation`: the settings the runs were evaluated with)."""
     claim = (f"Entropy regularization (c2 = 0.01 against 0) gives more robust gaits (success: no fall and at "
              f"least {min_distance_m:g} m forward)")
     with_entropy, without = runs[runs.ent_coef > 0], runs[runs.ent_coef == 0]
     if with_entropy.empty or without.empty:
         return Verdict(claim, "not resolved", "the ablation lacks runs with or without entropy")
-    comparisons = [
-        bootstrap.compare("success averaged over the levels", "c2>0", arm(with_entropy, "mean_success", "schedule"),
-                          "c2=0", arm(without, "mean_success", "schedule"), "greater"),
-        bootstrap.compare(f"success on {LEVEL_NAMES[-1]}", "c2>0",
-                          arm(with_entropy, "hardest_level_success", "schedule"),
-                          "c2=0", arm(without, "hardest_level_success", "schedule"), "greater"),
-    ]
+    compared = {"mean_success": "success averaged over the levels",
+                "hardest_level_success": f"success on {LEVEL_NAMES[-1]}"}
+    perturbed = all(column in runs and runs[column].notna().all() for column in PERTURBED_COLUMNS)
+    if perturbed:
+        compared.update(perturbed_metrics(perturbation))
+    comparisons = [bootstrap.compare(metric, "c2>0", arm(with_entropy, column, "schedule"),
+                                     "c2=0", arm(without, column, "schedule"), "greater")
+                   for column, metric in compared.items()]
     if runs.success_min_distance_m.isna().any():
         evidence = ("These summaries were written before success needed a distance: here success is only no fall, "
                     "and a robot that stands still succeeds (rerun the ablation).")
     else:
         evidence = f"Success needs no fall and at least {min_distance_m:g} m forward in the episode."
+    levels = " and ".join(perturbation.levels)
+    if perturbed:
+        evidence += (f" Under perturbation: the mean success over {levels}, with pushes of up to "
+                     f"{perturbation.push_velocity:g} m/s every {perturbation.push_interval_s:g} s, and on ground of "
+                     f"friction {perturbation.friction:g}; mass and motor strength randomized as in training.")
+    else:
+        evidence += (" These summaries carry no evaluation under perturbation (written by an older `quadrl "
+                     "ablate`): the comparisons under pushes and low friction are skipped (rerun the ablation).")
     return Verdict(claim, combine(comparisons), evidence, tuple(comparisons))
 
 
@@ -191,7 +217,7 @@ def all_verdicts(params: Params, runs: pd.DataFrame, evaluation: dict, episodes:
     bootstrap = _Bootstrap(params)
     return [
         adaptive_beats_fixed(runs, bootstrap),
-        entropy_gives_robust_gaits(runs, bootstrap, params.ablate.success_min_distance_m),
+        entropy_gives_robust_gaits(runs, bootstrap, params.ablate.success_min_distance_m, params.ablate.perturbation),
         value_error_lower_in_best_setup(runs, bootstrap),
         student_near_teacher(episodes, evaluation, bootstrap),
     ]

@@ -180,6 +180,7 @@ def _student_section(student_metrics: dict, figure: str) -> str:
 
 
 def _ablation_section(params: Params, summary: pd.DataFrame, curves: str, bars: str) -> str:
+    perturbation = params.ablate.perturbation
     def mean_std(row, column: str, digits: int = 1) -> str:
         std = row[f"{column}_std"]
         return f"{row[f'{column}_mean']:.{digits}f}" + ("" if pd.isna(std) else f" ± {std:.{digits}f}")
@@ -188,10 +189,12 @@ def _ablation_section(params: Params, summary: pd.DataFrame, curves: str, bars: 
              mean_std(row, "final_return"), mean_std(row, "final_value_loss", 4),
              mean_std(row, "mean_success", 2), mean_std(row, "hardest_level_success", 2),
              mean_std(row, "mean_distance", 1), mean_std(row, "hardest_level_distance", 1),
-             mean_std(row, "value_l2_error", 4)]
+             mean_std(row, "value_l2_error", 4), mean_std(row, "pushes_success", 2),
+             mean_std(row, "low_friction_success", 2)]
             for _, row in summary.iterrows()]
     headers = ["schedule", "c2", "seeds", "peak return", "final return", "final value loss", "success (levels)",
-               "success (hardest)", "distance (levels, m)", "distance (hardest, m)", "value error"]
+               "success (hardest)", "distance (levels, m)", "distance (hardest, m)", "value error",
+               "success (pushes)", "success (low friction)"]
     return "\n".join([
         "## Ablation: learning rate schedule x entropy coefficient", "",
         f"Each run is the default teacher at {params.ablate.total_timesteps:,} steps; mean ± standard deviation "
@@ -200,8 +203,13 @@ def _ablation_section(params: Params, summary: pd.DataFrame, curves: str, bars: 
         f"afterwards with {params.ablate.eval_episodes} deterministic episodes per level, where success is no fall "
         f"and at least {params.ablate.success_min_distance_m:g} m forward (`ablate.success_min_distance_m`). The "
         f"value error is the critic's L2 error against its GAE(lambda) targets under the stochastic policy "
-        f"(`pipeline/teacher/value_error.py`).", "",
-        markdown_table(headers, rows, "lrr" + "r" * 8),
+        f"(`pipeline/teacher/value_error.py`). Success under perturbation is the mean over "
+        f"{' and '.join(perturbation.levels)} of {params.ablate.perturbation_episodes} episodes per level with "
+        f"pushes of up to {perturbation.push_velocity:g} m/s every {perturbation.push_interval_s:g} s, and on ground "
+        f"of friction {perturbation.friction:g} (`ablate.perturbation`; training pushes up to "
+        f"{params.env.randomization.push_velocity:g} m/s every {params.env.randomization.push_interval_s:g} s, on "
+        f"friction {params.env.randomization.friction[0]:g}-{params.env.randomization.friction[1]:g}).", "",
+        markdown_table(headers, rows, "lrr" + "r" * 10),
         f"![ablation curves]({curves})", "", f"![ablation bars]({bars})", "",
     ])
 
