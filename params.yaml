@@ -65,9 +65,18 @@ ablate:
   cpus_per_variant: 1
   # CPU cores of the Ray instance started here when no --address / RAY_ADDRESS is given (null: all cores).
   local_cpus: null
-  # Both schedules start from the seed document's rate, so that only the schedule differs.
-  learning_rate: 0.0005
+  # Both schedules start from the same rate, so that only the schedule differs: the teacher's 3e-4, not the
+  # seed document's 5e-4, at which the default cell stood still up to 3 M steps (quadrl ablate-budget).
+  learning_rate: 0.0003
   # Success in the ablation's evaluation: no fall and at least this far forward (m); standing still fails.
   success_min_distance_m: 5.0
+  # Each variant is evaluated again on the hard levels under pushes it was not trained for (up to 1 m/s every
+  # 4 s; training: 0.4 m/s every 8 s) and on low friction (0.3; training 0.6-1.2). episodes null: eval_episodes.
+  perturbation:
+    levels: [steep_slopes, hills_rough]
+    push_velocity: 1.0
+    push_interval_s: 4.0
+    friction: 0.3
+    episodes: null
   bootstrap_seed: 0
   bootstrap_resamples: 2000
