@@ -13,7 +13,7 @@ def test_bench_json_holds_every_key(tiny_params_file: Path, tmp_path: Path):
     tiny_params = load_params(tiny_params_file)
     table = run(tiny_params, BenchSettings(num_envs=2, num_threads=1, seconds=0.05), path, log=lambda line: None)
     payload = json.loads(path.read_text())
-    assert set(DESCRIPTIONS) | {"ppo_batched_vs_ceiling", "ratios", "iteration_profile_s",
+    assert set(DESCRIPTIONS) | {"ppo_batched_vs_ceiling", "ratios", "iteration_profile_s", "update_bound",
                                                 "update_threads_check", "physics_profile", "settings"} == set(payload)
     assert set(payload["ratios"]) == set(RATIOS)
     assert all(math.isfinite(payload[name]) and payload[name] > 0 for name in DESCRIPTIONS)
@@ -33,3 +33,9 @@ def test_bench_json_holds_every_key(tiny_params_file: Path, tmp_path: Path):
     assert set(payload["iteration_profile_s"]) == set(PHASES)
     assert all(seconds >= 0 for seconds in payload["iteration_profile_s"].values())
     assert "ppo_batched/ceiling" in table and "| update |" in table
+    bound = payload["update_bound"]
+    assert set(bound["bare_update_s"]) == set(bound["gflop_per_s"]) == {"1", "2"}
+    fastest = min(bound["bare_update_s"].values())
+    expected = 1.0 / (1.0 / payload["ceiling"] + fastest / bound["steps_per_iteration"])
+    assert math.isclose(bound["ppo_bound"], expected) and 0.0 < bound["ppo_bound_vs_ceiling"] < 1.0
+    assert 0.0 <= bound["sb3_overhead_share"] <= 1.0 and "bound / ceiling" in table

@@ -23,6 +23,7 @@ from pipeline.files import atomic_write_text
 from pipeline.params import LEVEL_NAMES, Params
 from pipeline.seeds import seed_for
 from pipeline.teacher.ppo import make_ppo
+from pipeline.runs.update_bound import format_bound, update_bound
 from pipeline.terrain.store import TerrainSet, generate_terrain_set
 
 DESCRIPTIONS = {
@@ -345,12 +346,13 @@ def run(params: Params, settings: BenchSettings, json_path: Path | None = None, 
     env_params = params.env.model_copy(update={"num_envs": settings.num_envs, "num_threads": settings.num_threads})
     sized = params.model_copy(update={"env": env_params})
     profile = iteration_profile(sized, terrains)
+    bound = update_bound(sized, terrains, results["ceiling"], profile["update"], (1, settings.update_threads))
     check = update_threads_check(sized, terrains, settings.update_threads)
     physics = physics_profile(sized, terrains)
     if json_path is not None:
         payload = {**results, "ppo_batched_vs_ceiling": results["ppo_batched"] / results["ceiling"],
-                   "ratios": ratios(results), "iteration_profile_s": profile, "update_threads_check": check,
-                   "physics_profile": physics, "settings": settings.__dict__}
+                   "ratios": ratios(results), "iteration_profile_s": profile, "update_bound": bound,
+                   "update_threads_check": check, "physics_profile": physics, "settings": settings.__dict__}
         atomic_write_text(json_path, json.dumps(payload, indent=2) + "\n")
-    return "\n\n".join([format_table(results, settings), format_profile(profile), format_check(check),
-                        format_physics(physics)])
+    return "\n\n".join([format_table(results, settings), format_profile(profile),
+                        format_bound(bound, results["ceiling"]), format_check(check), format_physics(physics)])
