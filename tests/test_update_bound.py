@@ -2,7 +2,8 @@
 
 import torch
 
-from pipeline.runs.update_bound import _fresh_policy, _gradient_steps, forward_macs_per_sample
+from pipeline.runs.ppo_steps import fresh_policy, gradient_step
+from pipeline.runs.update_bound import forward_macs_per_sample
 
 
 def test_forward_macs_count_every_linear_layer():
@@ -21,9 +22,9 @@ def test_the_bare_gradient_steps_change_a_fresh_copy_and_not_the_model(tiny_para
     model = make_ppo(env, params.teacher, 0)
     model.learn(total_timesteps=model.n_steps * env.num_envs)
     before = {name: value.clone() for name, value in model.policy.state_dict().items()}
-    policy = _fresh_policy(model)
-    samples = list(model.rollout_buffer.get(model.batch_size))
-    _gradient_steps(policy, samples, 0.2, 0.01, 0.5, 1.0)
+    policy = fresh_policy(model)
+    for batch in model.rollout_buffer.get(model.batch_size):
+        gradient_step(policy, batch, 0.2, 0.01, 0.5, 1.0)
     after = model.policy.state_dict()
     assert all(torch.equal(before[name], after[name]) for name in before)
     assert any(not torch.equal(before[name], value) for name, value in policy.state_dict().items())

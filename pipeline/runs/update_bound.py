@@ -19,6 +19,7 @@ import torch
 
 from pipeline.env.vec_env import Go2VecEnv
 from pipeline.params import Params
+from pipeline.runs.ppo_steps import fresh_policy, gradient_step, step_settings
 from pipeline.seeds import seed_for
 from pipeline.teacher.ppo import make_ppo
 from pipeline.terrain.store import TerrainSet
@@ -29,42 +30,23 @@ def forward_macs_per_sample(policy: torch.nn.Module) -> int:
     return sum(layer.in_features * layer.out_features for layer in policy.modules() if isinstance(layer, torch.nn.Linear))
 
 
-def _fresh_policy(model):
-    """A copy of the model's policy with its own Adam optimizer, free of the hooks our PPO attaches."""
-    policy = type(model.policy)(model.observation_space, model.action_space, model.lr_schedule, **model.policy_kwargs)
-    policy.load_state_dict(model.policy.state_dict())
-    return policy
-
-
-def _gradient_steps(policy, samples: list, clip_range: float, ent_coef: float, vf_coef: float,
-                    max_grad_norm: float) -> None:
+def _gradient_steps(policy, samples: list, settings: tuple[float, float, float, float]) -> None:
     for batch in samples:
-        values, log_prob, entropy = policy.evaluate_actions(batch.observations, batch.actions)
-        advantages = (batch.advantages - batch.advantages.mean()) / (batch.advantages.std() + 1e-8)
-        ratio = torch.exp(log_prob - batch.old_log_prob)
-        policy_loss = -torch.min(advantages * ratio, advantages * torch.clamp(ratio, 1 - clip_range, 1 + clip_range)).mean()
-        value_loss = torch.nn.functional.mse_loss(batch.returns, values.flatten())
-        loss = policy_loss - ent_coef * entropy.mean() + vf_coef * value_loss
-        policy.optimizer.zero_grad()
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(policy.parameters(), max_grad_norm)
-        policy.optimizer.step()
+        gradient_step(policy, batch, *settings)
 
 
 def bare_update_seconds(model, threads: int, repeats: int = 3) -> float:
     """Mean seconds of one iteration's PPO gradient steps (every epoch's minibatches of the model's last
     rollout) on `threads` torch threads, after one warm-up iteration."""
     samples = [batch for _ in range(model.n_epochs) for batch in model.rollout_buffer.get(model.batch_size)]
-    policy = _fresh_policy(model)
-    arguments = (samples, float(model.clip_range(1.0)), float(model.ent_coef), float(model.vf_coef),
-                 float(model.max_grad_norm))
+    policy, settings = fresh_policy(model), step_settings(model)
     previous = torch.get_num_threads()
     torch.set_num_threads(threads)
     try:
-        _gradient_steps(policy, *arguments)
+        _gradient_steps(policy, samples, settings)
         start = time.perf_counter()
         for _ in range(repeats):
-            _gradient_steps(policy, *arguments)
+            _gradient_steps(policy, samples, settings)
         return (time.perf_counter() - start) / repeats
     finally:
         torch.set_num_threads(previous)
