@@ -140,6 +140,8 @@ def test_report_renders_tables_figures_and_verdicts(stage_outputs):
     assert "| distance per evaluation episode (m) (ratio) | student / teacher > 0.9 |" in readme
     assert "flat 0.95 [0.95, 0.95]" in readme  # every episode at the level's mean: a point interval
     assert "## The adaptive learning rate" in readme and "Final learning rates: adaptive-ent0.0-seed0 0.0003" in readme
+    # the default cell is the default teacher's (adaptive, c2 0.01): success 0.75 and 0.76, so 7.5 and 7.6 m
+    assert "seed 0 7.5 m, seed 1 7.6 m. **0 of 2 seeds walk the 15 m**" in readme
     assert "kept the candidate after 32 steps, the best of 3" in readme
     assert "| 0 % (0–49) |" in readme  # no fall in 4 episodes: the 95 % Wilson interval reaches 49 %
     assert "one fall is 25 points" in readme
@@ -336,3 +338,15 @@ def test_report_names_a_short_or_damaged_episodes_table(stage_outputs):
     with pytest.raises(ReportInputError, match="episodes.csv: missing"):
         build_report(validate_params({}), inputs, outputs)
     assert not outputs.readme.exists()  # nothing written on bad input
+
+
+def test_the_budget_section_counts_the_default_cells_seeds_that_walk():
+    from pipeline.reporting.readme import _budget_section
+
+    params = validate_params({"teacher": {"ppo": {"schedule": "fixed", "ent_coef": 0.01}}})
+    runs = pd.DataFrame({"schedule": ["fixed", "fixed", "fixed", "adaptive"], "ent_coef": [0.01, 0.01, 0.0, 0.01],
+                         "seed": [1, 0, 0, 0], "flat_distance": [10.0, 19.6, 30.0, 30.0]})
+    text = _budget_section(params, runs)
+    assert "seed 0 19.6 m, seed 1 10.0 m. **1 of 2 seeds walk the 15 m**" in text and "mean over seeds 14.8 m" in text
+    empty = _budget_section(params, runs[runs.schedule == "adaptive"])
+    assert "no run of the default cell (fixed, c2 = 0.01)" in empty

@@ -16,6 +16,9 @@ RUN_COLUMNS = ("variant", "schedule", "ent_coef", "seed", "timesteps", "peak_ret
 COMPARED = ("peak_return", "final_return", "final_value_loss", "hardest_level_success", "mean_success",
             "hardest_level_distance", "mean_distance", "value_l2_error", "pushes_success", "low_friction_success")
 """Columns summarized as mean and spread over seeds."""
+WALK_TARGET_M = 15.0
+"""The distance per 20-s episode on flat that the default cell's deterministic policy should walk at the end of
+its budget (0.75 m/s): the ablation's budget is judged by it (here and by `quadrl ablate-budget`)."""
 
 
 class AblationError(PipelineError, ValueError):
@@ -37,7 +40,8 @@ def _run_row(variant: Path, rerun: str) -> dict:
     distances = [summary["levels"][level]["distance"] for level in LEVEL_NAMES]
     value_error = summary.get("value_error") if isinstance(summary.get("value_error"), dict) else {}
     return {**{key: summary[key] for key in RUN_COLUMNS}, "folder": str(variant),
-            "hardest_level_distance": distances[-1], "mean_distance": float(np.mean(distances)),
+            "flat_distance": distances[0], "hardest_level_distance": distances[-1],
+            "mean_distance": float(np.mean(distances)),
             # Optional: summaries written before these were measured read as NaN (the claims say so).
             "value_l2_error": float(value_error.get("lambda_l2_error", np.nan)),
             "pushes_success": float(summary.get("pushes_success", np.nan)),

@@ -14,6 +14,7 @@ import pandas as pd
 from pipeline.evaluation.comparison import compare_with_teacher
 from pipeline.params import LEVEL_NAMES, Params
 from pipeline.reporting import claims
+from pipeline.reporting.ablation import WALK_TARGET_M
 from pipeline.reporting.stats import FEW_RUNS, one_fall_in_points, rate_with_interval
 from pipeline.reporting.tables import fmt, markdown_table, percent
 
@@ -51,6 +52,7 @@ def render_readme(data: ReportData, base: Path) -> str:
         _comparison_section(data.evaluation, link["comparison"]),
         _student_section(data.student_metrics, link["student"]),
         _ablation_section(params, data.summary, link["ablation_curves"], link["ablation_bars"]),
+        _budget_section(params, data.runs),
         _adaptive_rate_section(params, data.runs, link["adaptive_rate"]),
         _claims_section(params, data.verdicts),
         _recordings_section(data.evaluation_run),
@@ -211,6 +213,26 @@ def _ablation_section(params: Params, summary: pd.DataFrame, curves: str, bars: 
         f"friction {params.env.randomization.friction[0]:g}-{params.env.randomization.friction[1]:g}).", "",
         markdown_table(headers, rows, "lrr" + "r" * 10),
         f"![ablation curves]({curves})", "", f"![ablation bars]({bars})", "",
+    ])
+
+
+def _budget_section(params: Params, runs: pd.DataFrame) -> str:
+    """Whether the default cell (the teacher's schedule and entropy coefficient) walks on flat at the end of
+    the ablation's budget, seed by seed."""
+    schedule, ent_coef = params.teacher.ppo.schedule, params.teacher.ppo.ent_coef
+    cell = runs[(runs.schedule == schedule) & (runs.ent_coef == ent_coef)].sort_values("seed")
+    if cell.empty:
+        return "\n".join(["## The step budget", "",
+                          f"The grid has no run of the default cell ({schedule}, c2 = {ent_coef:g}) to judge it by.", ""])
+    reached = int((cell.flat_distance >= WALK_TARGET_M).sum())
+    seeds = ", ".join(f"seed {row.seed} {row.flat_distance:.1f} m" for row in cell.itertuples())
+    return "\n".join([
+        "## The step budget", "",
+        f"The default cell ({schedule}, c2 = {ent_coef:g}, the teacher's) after {params.ablate.total_timesteps:,} "
+        f"steps from the rate {params.ablate.learning_rate:g}, mean distance on flat per 20-s episode "
+        f"({params.ablate.eval_episodes} deterministic episodes per seed): {seeds}. **{reached} of {len(cell)} "
+        f"seeds walk the {WALK_TARGET_M:g} m** the budget is judged by (mean over seeds "
+        f"{cell.flat_distance.mean():.1f} m).", "",
     ])
 
 

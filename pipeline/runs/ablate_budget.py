@@ -29,6 +29,7 @@ from pipeline.evaluation.episodes import run_episodes, summarize
 from pipeline.files import atomic_write_text, ensure_writable
 from pipeline.params import LEVEL_NAMES, Params, validate_params
 from pipeline.params.base import StrictModel
+from pipeline.reporting.ablation import WALK_TARGET_M
 from pipeline.reporting.stats import pooled, stratified_bootstrap
 from pipeline.seeds import seed_for
 from pipeline.terrain.store import load_terrains
@@ -50,7 +51,7 @@ class BudgetSettings(StrictModel):
     """Steps between evaluations (the budgets probed are every, 2 every, ..., up to max_timesteps)."""
     episodes: int | None = Field(None, ge=1)
     """Evaluation episodes per budget (default: `ablate.eval_episodes`)."""
-    target_distance_m: float = Field(15.0, gt=0.0)
+    target_distance_m: float = Field(WALK_TARGET_M, gt=0.0)
     """The distance per 20-s episode on flat the default cell should reach."""
     bootstrap_resamples: int = Field(2000, ge=100)
 
