@@ -222,18 +222,21 @@ def _budget_section(params: Params, runs: pd.DataFrame) -> str:
     schedule, ent_coef = params.teacher.ppo.schedule, params.teacher.ppo.ent_coef
     cell = runs[(runs.schedule == schedule) & (runs.ent_coef == ent_coef)].sort_values("seed")
     if cell.empty:
-        return "\n".join(["## The step budget", "",
-                          f"The grid has no run of the default cell ({schedule}, c2 = {ent_coef:g}) to judge it by.", ""])
+        return _section("The step budget", f"The grid has no run of the default cell ({schedule}, c2 = "
+                                           f"{ent_coef:g}) to judge it by.")
     reached = int((cell.flat_distance >= WALK_TARGET_M).sum())
     seeds = ", ".join(f"seed {row.seed} {row.flat_distance:.1f} m" for row in cell.itertuples())
-    return "\n".join([
-        "## The step budget", "",
+    return _section(
+        "The step budget",
         f"The default cell ({schedule}, c2 = {ent_coef:g}, the teacher's) after {params.ablate.total_timesteps:,} "
         f"steps from the rate {params.ablate.learning_rate:g}, mean distance on flat per 20-s episode "
         f"({params.ablate.eval_episodes} deterministic episodes per seed): {seeds}. **{reached} of {len(cell)} "
         f"seeds walk the {WALK_TARGET_M:g} m** the budget is judged by (mean over seeds "
-        f"{cell.flat_distance.mean():.1f} m).", "",
-    ])
+        f"{cell.flat_distance.mean():.1f} m).")
+
+
+def _section(title: str, text: str) -> str:
+    return "\n".join([f"## {title}", "", text, ""])
 
 
 def _adaptive_rate_section(params: Params, runs: pd.DataFrame, figure: str) -> str:
