@@ -29,6 +29,8 @@ COMMANDS = {
     "falls": ("stages.falls", "Classify every fall of a policy on evaluation levels: trigger, motion, category (a tool, not a stage)."),
     "transfer-check": ("stages.transfer_check",
                        "Train a teacher under cheaper physics and judge it under today's (a tool, not a stage)."),
+    "gait-check": ("stages.gait_check",
+                   "Train a teacher with a mirror-symmetry loss and judge its gait against the stage's (a tool, not a stage)."),
     "kl-probe": ("stages.kl_probe",
                  "The KL one PPO update causes per learning rate, noise and minibatch size (a tool, not a stage)."),
     "params": ("stages.params_tool", "Print the validated, fully defaulted parameters."),

@@ -1,0 +1,218 @@
+"""The work of `quadrl gait-check` (a tool, not a stage): does a mirror-symmetry loss give an even gait?
+
+The teacher's four feet are not on the ground equally long (issue 16). The model is left-right symmetric
+(`tests/test_robot.py`), so the difference is learned. The check:
+
+1. trains a teacher with `params` (the stage's seed and budget) whose PPO adds the mirror loss
+   (`pipeline.teacher.symmetry.MirrorPPO`, weight `mirror_weight`);
+2. evaluates it and the reference teacher (the stage's) on the evaluation levels, `episodes` robots per
+   level and evaluation seed (level k: seed + k), deterministic actions;
+3. reports per policy, evaluation seed and level: forward velocity, falls (95 % Wilson interval), each foot's
+   contact fraction and their spread (max - min), and the policy's mirror error (`mirror_error`, on every
+   tenth step's observations);
+4. judges both policies by the issue's bars, fixed here before any run: on every level and evaluation seed,
+   a contact spread of at most `max_contact_spread` and a fall rate of at most `max_fall_rate`; on flat a
+   velocity of at least `min_flat_velocity`, on hills_rough at least `min_hills_velocity`.
+
+Writes `<out>/episodes.csv` (one row per policy, evaluation seed, level and episode), `<out>/levels.csv`,
+`<out>/summary.md`, `<out>/run.json` and the candidate's `<out>/training.csv`.
+"""
+
+import json
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import torch
+from pydantic import Field, field_validator
+
+import pipeline.teacher.ppo as ppo_module
+import pipeline.teacher.train as train_module
+from pipeline.env.observations import ObservationLayout
+from pipeline.evaluation.episodes import EpisodeRecorder, run_episodes
+from pipeline.files import atomic_write_text, ensure_writable
+from pipeline.params import LEVEL_NAMES, Params
+from pipeline.params.base import StrictModel
+from pipeline.reporting.stats import wilson_interval
+from pipeline.reporting.tables import markdown_table
+from pipeline.robot import LEGS
+from pipeline.teacher.policy import TeacherPolicy
+from pipeline.teacher.symmetry import MirrorPPO, mirror_error
+from pipeline.teacher.train import TeacherOutputs, train_teacher
+from pipeline.terrain.store import load_terrains
+
+POLICIES = ("reference", "candidate")
+CONTACT_COLUMNS = tuple(f"contact_{leg}" for leg in LEGS)
+OBSERVATION_EVERY = 10
+"""The mirror error reads every this many control steps' observations."""
+
+
+class GaitCheckOptions(StrictModel):
+    """What `quadrl gait-check` trains and the bars it judges by."""
+
+    mirror_weight: float = Field(1.0, gt=0.0)
+    """Weight of the mirror loss (mean squared action difference)."""
+    eval_seeds: tuple[int, ...] | None = Field(None, min_length=1)
+    """Evaluation seeds of level index 0 (default: `evaluate.seed` and `evaluate.seed` + 1000)."""
+    episodes: int | None = Field(None, ge=1)
+    """Episodes per level and evaluation seed (default `evaluate.episodes`)."""
+    max_contact_spread: float = Field(0.05, gt=0.0, le=1.0)
+    max_fall_rate: float = Field(0.10, ge=0.0, le=1.0)
+    min_flat_velocity: float = Field(1.3, ge=0.0)
+    """m/s, on flat."""
+    min_hills_velocity: float = Field(1.1, ge=0.0)
+    """m/s, on hills_rough."""
+
+    @field_validator("eval_seeds")
+    @classmethod
+    def _distinct_seeds(cls, seeds: tuple[int, ...] | None) -> tuple[int, ...] | None:
+        if seeds is not None and (len(set(seeds)) != len(seeds) or min(seeds) < 0):
+            raise ValueError(f"eval_seeds must be distinct non-negative integers, got {list(seeds)}")
+        return seeds
+
+
+@contextmanager
+def trained_with_mirror_loss(weight: float) -> Iterator[type[MirrorPPO]]:
+    """Every teacher `train_teacher` builds or resumes inside the block is a `MirrorPPO` of `weight`; outside
+    the block the teacher's PPO is today's."""
+    configured = type("WeightedMirrorPPO", (MirrorPPO,), {"mirror_weight": float(weight)})
+    originals = ppo_module.AdaptivePPO, train_module.AdaptivePPO
+    ppo_module.AdaptivePPO = train_module.AdaptivePPO = configured
+    try:
+        yield configured
+    finally:
+        ppo_module.AdaptivePPO, train_module.AdaptivePPO = originals
+
+
+class _SummaryAndObservations(EpisodeRecorder):
+    """Keeps the episode summaries and every `OBSERVATION_EVERY`-th step's observations."""
+
+    def __init__(self) -> None:
+        self.observations: list[np.ndarray] = []
+        self._steps = 0
+
+    def before_step(self, obs: np.ndarray) -> None:
+        if self._steps % OBSERVATION_EVERY == 0:
+            self.observations.append(np.array(obs, dtype=np.float32))
+        self._steps += 1
+
+
+def evaluate_policy(name: str, teacher_dir: Path, params: Params, terrains, seeds: tuple[int, ...],
+                    episodes: int) -> tuple[list[dict], float]:
+    """One row per evaluation seed, level and episode of the teacher in `teacher_dir`, and its mirror error
+    over the observations it met."""
+    policy = TeacherPolicy(teacher_dir)
+    rows, observations = [], []
+    for seed in seeds:
+        for index, level in enumerate(LEVEL_NAMES):
+            recorder = _SummaryAndObservations()
+            for episode, summary in enumerate(run_episodes(policy, params.env, terrains, level, episodes,
+                                                           seed + index, recorder)):
+                rows.append({"policy": name, "eval_seed": seed, "level": level, "episode": episode,
+                             "distance": float(summary["distance"]), "fell": bool(summary["fell"]),
+                             "forward_velocity": float(summary["forward_velocity"]),
+                             **dict(zip(CONTACT_COLUMNS, map(float, summary["contact_fraction"]), strict=True))})
+            observations.extend(recorder.observations)
+    layout = ObservationLayout(params.env.observation)
+    return rows, mirror_error(policy.model, policy.normalize, layout, np.concatenate(observations))
+
+
+def level_table(episodes: pd.DataFrame, options: GaitCheckOptions) -> pd.DataFrame:
+    """Per policy, evaluation seed and level: velocity, falls with their interval, contact fractions, spread
+    and whether each bar holds."""
+    rows = []
+    for (policy, seed, level), part in episodes.groupby(["policy", "eval_seed", "level"], sort=False):
+        contacts = part[list(CONTACT_COLUMNS)].mean()
+        falls, count = int(part.fell.sum()), len(part)
+        velocity = float(part.forward_velocity.mean())
+        spread = float(contacts.max() - contacts.min())
+        minimum = {"flat": options.min_flat_velocity, "hills_rough": options.min_hills_velocity}.get(level)
+        rows.append({
+            "policy": policy, "eval_seed": seed, "level": level, "episodes": count, "forward_velocity": velocity,
+            "falls": falls, "fall_interval": wilson_interval(falls, count), **contacts.to_dict(),
+            "contact_spread": spread, "gait_even": spread <= options.max_contact_spread,
+            "falls_ok": falls / count <= options.max_fall_rate,
+            "velocity_ok": minimum is None or velocity >= minimum,
+        })
+    return pd.DataFrame(rows)
+
+
+def verdicts(levels: pd.DataFrame) -> dict[str, dict[str, bool]]:
+    """Per policy: whether every level and seed keeps each bar, and all of them."""
+    result = {}
+    for policy, part in levels.groupby("policy", sort=False):
+        bars = {bar: bool(part[bar].all()) for bar in ("gait_even", "falls_ok", "velocity_ok")}
+        result[policy] = {**bars, "passes": all(bars.values())}
+    return result
+
+
+def format_summary(levels: pd.DataFrame, record: dict) -> str:
+    table = markdown_table(
+        ["policy", "seed", "level", "velocity (m/s)", "falls (95 %)", *(f"{leg}" for leg in LEGS), "spread"],
+        [[row.policy, row.eval_seed, row.level, f"{row.forward_velocity:.2f}",
+          f"{row.falls}/{row.episodes} ({row.fall_interval[0]:.0%}-{row.fall_interval[1]:.0%})",
+          *(f"{getattr(row, column):.3f}" for column in CONTACT_COLUMNS),
+          f"{row.contact_spread:.3f}" + ("" if row.gait_even else " *")]
+         for row in levels.itertuples()])
+    settings = record["settings"]
+    lines = [
+        f"Gait check: a teacher trained with a mirror loss of weight {settings['mirror_weight']:g} against the stage's "
+        f"teacher, evaluation seeds {settings['eval_seeds']}, {settings['episodes']} episodes per level and seed.",
+        "",
+        f"Candidate training: {record['candidate_timesteps']:,} steps, "
+        f"{record['candidate_training_wall_time_s'] / 60:.1f} min" + (f" (reference: {record['reference_training_wall_time_s'] / 60:.1f} min)."
+                 if record["reference_training_wall_time_s"] is not None else "."),
+        "Mirror error (RMS of mu(o) - M_a mu(M_o o), action units, on the evaluation's observations): "
+        + ", ".join(f"{policy} {record['mirror_error'][policy]:.3f}" for policy in POLICIES) + ".",
+        "",
+        table,
+        "",
+        f"Bars (fixed before the run): contact spread <= {settings['max_contact_spread']:g} (* misses), falls <= "
+        f"{settings['max_fall_rate']:.0%}, flat >= {settings['min_flat_velocity']:g} m/s, hills_rough >= "
+        f"{settings['min_hills_velocity']:g} m/s, on every level and seed.",
+    ]
+    for policy in POLICIES:
+        verdict = record["verdicts"][policy]
+        lines.append(f"- {policy}: **{'passes' if verdict['passes'] else 'fails'}** (even gait "
+                     f"{'yes' if verdict['gait_even'] else 'no'}, falls {'yes' if verdict['falls_ok'] else 'no'}, "
+                     f"velocity {'yes' if verdict['velocity_ok'] else 'no'})")
+    return "\n".join(lines) + "\n"
+
+
+def run(params: Params, options: GaitCheckOptions, reference_dir: Path, terrain_dir: Path, out: Path,
+        checkpoints: Path, reference_timing: Path | None = None, show_progress: bool = True) -> dict:
+    """The whole check (see the module docstring); returns what run.json holds."""
+    torch.set_num_threads(1)
+    seeds = options.eval_seeds or (params.evaluate.seed, params.evaluate.seed + 1000)
+    episodes = options.episodes or params.evaluate.episodes
+    files = {name: out / name for name in ("episodes.csv", "levels.csv", "summary.md", "run.json")}
+    ensure_writable(files=tuple(files.values()) + (out / "training.csv",), folders=(checkpoints,))
+    TeacherPolicy(reference_dir)  # a missing or damaged reference must not wait for training
+    eval_terrains = load_terrains(terrain_dir, "eval")
+    outputs = TeacherOutputs(checkpoints / "model", checkpoints / "checkpoints", out / "training.csv")
+    with trained_with_mirror_loss(options.mirror_weight):
+        manifest = train_teacher(params, terrain_dir, outputs, show_progress)
+    rows, errors = [], {}
+    for policy, folder in (("reference", reference_dir), ("candidate", outputs.model_dir)):
+        policy_rows, errors[policy] = evaluate_policy(policy, folder, params, eval_terrains, seeds, episodes)
+        rows += policy_rows
+    table = pd.DataFrame(rows)
+    levels = level_table(table, options)
+    reference_s = None
+    if reference_timing is not None and Path(reference_timing).is_file():
+        reference_s = json.loads(Path(reference_timing).read_text()).get("training_wall_time_s")
+    record = {
+        "settings": {**options.model_dump(mode="json"), "eval_seeds": list(seeds), "episodes": episodes},
+        "candidate_training_wall_time_s": manifest["wall_time_s"], "candidate_timesteps": manifest["timesteps"],
+        "reference_training_wall_time_s": reference_s,
+        "mirror_error": errors,
+        "levels": json.loads(levels.to_json(orient="records")),
+        "verdicts": verdicts(levels),
+    }
+    atomic_write_text(files["episodes.csv"], table.to_csv(index=False))
+    atomic_write_text(files["levels.csv"], levels.to_csv(index=False))
+    atomic_write_text(files["summary.md"], format_summary(levels, record))
+    atomic_write_text(files["run.json"], json.dumps(record, indent=2) + "\n")
+    return record

@@ -1,0 +1,50 @@
+"""`quadrl gait-check`: does a mirror-symmetry loss give the teacher an even gait? (a tool, not a stage)."""
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from pydantic import ValidationError
+
+from pipeline.params import ParamsError
+from pipeline.runs import gait_check as tool
+from pipeline.runs.gait_check import GaitCheckOptions
+from stages.common import ParamsOption, TeacherFolder, TerrainFolder, load_params_or_exit, reported_errors
+
+
+def gait_check(
+    mirror_weight: Annotated[float, typer.Option(help="Weight of the mirror loss.")] = 1.0,
+    eval_seeds: Annotated[str | None, typer.Option(
+        help="Evaluation seeds, comma-separated (default evaluate.seed and evaluate.seed + 1000).")] = None,
+    episodes: Annotated[int | None, typer.Option(
+        help="Episodes per level and seed (default evaluate.episodes).")] = None,
+    out: Annotated[Path | None, typer.Option(
+        help="Folder for episodes.csv, levels.csv, summary.md, run.json, training.csv "
+             "(default reports/experiments/mirror_loss_w<weight>).")] = None,
+    checkpoints: Annotated[Path | None, typer.Option(
+        help="Folder of the candidate teacher (default data/checkpoints/mirror_loss/w<weight>).")] = None,
+    reference_timing: Annotated[Path, typer.Option(
+        help="The reference teacher's timing file.")] = Path("reports/timing/teacher.json"),
+    params: ParamsOption = Path("params.yaml"),
+    teacher: TeacherFolder = Path("data/teacher"),
+    terrain: TerrainFolder = Path("data/terrain"),
+) -> None:
+    """Train a teacher with a mirror-symmetry loss, evaluate it and the stage's teacher, and judge each by the
+    issue's bars: contact spread <= 0.05, falls <= 10 %, flat >= 1.3 m/s, hills_rough >= 1.1 m/s."""
+    loaded = load_params_or_exit(params)
+    with reported_errors():
+        given = {"mirror_weight": mirror_weight, "episodes": episodes}
+        try:
+            if eval_seeds is not None:
+                given["eval_seeds"] = tuple(int(part) for part in eval_seeds.split(",") if part.strip())
+        except ValueError:
+            raise typer.BadParameter(f"expected comma-separated integers, got {eval_seeds!r}",
+                                     param_hint="--eval-seeds") from None
+        try:
+            options = GaitCheckOptions.model_validate({key: value for key, value in given.items() if value is not None})
+        except ValidationError as error:
+            raise ParamsError(f"gait-check options: {error}") from None
+        out = out or Path(f"reports/experiments/mirror_loss_w{options.mirror_weight:g}")
+        checkpoints = checkpoints or Path(f"data/checkpoints/mirror_loss/w{options.mirror_weight:g}")
+        tool.run(loaded, options, teacher, terrain, out, checkpoints, reference_timing)
+    typer.echo((out / "summary.md").read_text())
