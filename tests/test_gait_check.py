@@ -158,8 +158,9 @@ def test_the_command_trains_evaluates_and_writes_every_file(tiny_env, tmp_path: 
     assert record["settings"]["mirror_weight"] == 2.0 and record["settings"]["eval_seeds"] == [5, 6]
     assert set(record["verdicts"]) == {"reference", "candidate"}
     assert all(np.isfinite(value) and value >= 0 for value in record["mirror_error"].values())
+    assert set(record["mean_course_offset_m"]) == {"reference", "candidate"}
     episodes = pd.read_csv(out / "episodes.csv")
     assert len(episodes) == 2 * 2 * len(LEVEL_NAMES) * 2 and set(CONTACT_COLUMNS) <= set(episodes.columns)
     assert len(pd.read_csv(out / "levels.csv")) == 2 * 2 * len(LEVEL_NAMES)
     assert (tmp_path / "candidate" / "model" / "model.zip").is_file() and (out / "training.csv").is_file()
-    assert "Gait check" in result.output and "Mirror error" in result.output
+    assert "Gait check" in result.output and "Mirror error" in result.output and "sideways offset" in result.output

@@ -100,9 +100,10 @@ class _SummaryAndObservations(EpisodeRecorder):
 
 
 def evaluate_policy(name: str, teacher_dir: Path, params: Params, terrains, seeds: tuple[int, ...],
-                    episodes: int) -> tuple[list[dict], float]:
-    """One row per evaluation seed, level and episode of the teacher in `teacher_dir`, and its mirror error
-    over the observations it met."""
+                    episodes: int) -> tuple[list[dict], dict[str, float]]:
+    """One row per evaluation seed, level and episode of the teacher in `teacher_dir`, and over the
+    observations it met: its mirror error and its mean sideways offset from the course's centre line (m;
+    robots spawn symmetrically about it, so a symmetric policy averages about 0)."""
     policy = TeacherPolicy(teacher_dir)
     rows, observations = [], []
     for seed in seeds:
@@ -116,7 +117,9 @@ def evaluate_policy(name: str, teacher_dir: Path, params: Params, terrains, seed
                              **dict(zip(CONTACT_COLUMNS, map(float, summary["contact_fraction"]), strict=True))})
             observations.extend(recorder.observations)
     layout = ObservationLayout(params.env.observation)
-    return rows, mirror_error(policy.model, policy.normalize, layout, np.concatenate(observations))
+    met = np.concatenate(observations)
+    return rows, {"mirror_error": mirror_error(policy.model, policy.normalize, layout, met),
+                  "mean_course_offset_m": float(met[:, layout.slices["privileged.course_offset"]].mean())}
 
 
 def level_table(episodes: pd.DataFrame, options: GaitCheckOptions) -> pd.DataFrame:
@@ -157,15 +160,18 @@ def format_summary(levels: pd.DataFrame, record: dict) -> str:
           f"{row.contact_spread:.3f}" + ("" if row.gait_even else " *")]
          for row in levels.itertuples()])
     settings = record["settings"]
+    reference_s = record["reference_training_wall_time_s"]
+    reference_time = f" (reference: {reference_s / 60:.1f} min)." if reference_s is not None else "."
     lines = [
         f"Gait check: a teacher trained with a mirror loss of weight {settings['mirror_weight']:g} against the stage's "
         f"teacher, evaluation seeds {settings['eval_seeds']}, {settings['episodes']} episodes per level and seed.",
         "",
         f"Candidate training: {record['candidate_timesteps']:,} steps, "
-        f"{record['candidate_training_wall_time_s'] / 60:.1f} min" + (f" (reference: {record['reference_training_wall_time_s'] / 60:.1f} min)."
-                 if record["reference_training_wall_time_s"] is not None else "."),
-        "Mirror error (RMS of mu(o) - M_a mu(M_o o), action units, on the evaluation's observations): "
+        f"{record['candidate_training_wall_time_s'] / 60:.1f} min" + reference_time,
+        "Mirror error (RMS of a(o) - M_a a(M_o o), a the executed action in [-1, 1], on the evaluation's observations): "
         + ", ".join(f"{policy} {record['mirror_error'][policy]:.3f}" for policy in POLICIES) + ".",
+        "Mean sideways offset from the course's centre line over those steps (spawns are symmetric about it): "
+        + ", ".join(f"{policy} {record['mean_course_offset_m'][policy]:+.2f} m" for policy in POLICIES) + ".",
         "",
         table,
         "",
@@ -194,9 +200,9 @@ def run(params: Params, options: GaitCheckOptions, reference_dir: Path, terrain_
     outputs = TeacherOutputs(checkpoints / "model", checkpoints / "checkpoints", out / "training.csv")
     with trained_with_mirror_loss(options.mirror_weight):
         manifest = train_teacher(params, terrain_dir, outputs, show_progress)
-    rows, errors = [], {}
+    rows, symmetry = [], {}
     for policy, folder in (("reference", reference_dir), ("candidate", outputs.model_dir)):
-        policy_rows, errors[policy] = evaluate_policy(policy, folder, params, eval_terrains, seeds, episodes)
+        policy_rows, symmetry[policy] = evaluate_policy(policy, folder, params, eval_terrains, seeds, episodes)
         rows += policy_rows
     table = pd.DataFrame(rows)
     levels = level_table(table, options)
@@ -207,7 +213,8 @@ def run(params: Params, options: GaitCheckOptions, reference_dir: Path, terrain_
         "settings": {**options.model_dump(mode="json"), "eval_seeds": list(seeds), "episodes": episodes},
         "candidate_training_wall_time_s": manifest["wall_time_s"], "candidate_timesteps": manifest["timesteps"],
         "reference_training_wall_time_s": reference_s,
-        "mirror_error": errors,
+        "mirror_error": {policy: values["mirror_error"] for policy, values in symmetry.items()},
+        "mean_course_offset_m": {policy: values["mean_course_offset_m"] for policy, values in symmetry.items()},
         "levels": json.loads(levels.to_json(orient="records")),
         "verdicts": verdicts(levels),
     }
