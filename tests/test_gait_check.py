@@ -163,4 +163,5 @@ def test_the_command_trains_evaluates_and_writes_every_file(tiny_env, tmp_path: 
     assert len(episodes) == 2 * 2 * len(LEVEL_NAMES) * 2 and set(CONTACT_COLUMNS) <= set(episodes.columns)
     assert len(pd.read_csv(out / "levels.csv")) == 2 * 2 * len(LEVEL_NAMES)
     assert (tmp_path / "candidate" / "model" / "model.zip").is_file() and (out / "training.csv").is_file()
+    assert (out / "teacher" / "model.zip").read_bytes() == (tmp_path / "candidate" / "model" / "model.zip").read_bytes()
     assert "Gait check" in result.output and "Mirror error" in result.output and "sideways offset" in result.output

@@ -15,7 +15,8 @@ The teacher's four feet are not on the ground equally long (issue 16). The model
    velocity of at least `min_flat_velocity`, on hills_rough at least `min_hills_velocity`.
 
 Writes `<out>/episodes.csv` (one row per policy, evaluation seed, level and episode), `<out>/levels.csv`,
-`<out>/summary.md`, `<out>/run.json` and the candidate's `<out>/training.csv`.
+`<out>/summary.md`, `<out>/run.json`, and the candidate's `<out>/training.csv` and model files
+(`<out>/teacher/`, small enough to commit; `quadrl record --teacher <out>/teacher` shows its gait in Rerun).
 """
 
 import json
@@ -30,6 +31,7 @@ from pydantic import Field, field_validator
 
 import pipeline.teacher.ppo as ppo_module
 import pipeline.teacher.train as train_module
+from pipeline.cluster import pack_folder, publish_folder
 from pipeline.env.observations import ObservationLayout
 from pipeline.evaluation.episodes import EpisodeRecorder, run_episodes
 from pipeline.files import atomic_write_text, ensure_writable
@@ -168,7 +170,8 @@ def format_summary(levels: pd.DataFrame, record: dict) -> str:
         "",
         f"Candidate training: {record['candidate_timesteps']:,} steps, "
         f"{record['candidate_training_wall_time_s'] / 60:.1f} min" + reference_time,
-        "Mirror error (RMS of a(o) - M_a a(M_o o), a the executed action in [-1, 1], on the evaluation's observations): "
+        "Mirror error (RMS of a(o) - M_a a(M_o o), a the executed action in [-1, 1], on the evaluation's "
+        "observations): "
         + ", ".join(f"{policy} {record['mirror_error'][policy]:.3f}" for policy in POLICIES) + ".",
         "Mean sideways offset from the course's centre line over those steps (spawns are symmetric about it): "
         + ", ".join(f"{policy} {record['mean_course_offset_m'][policy]:+.2f} m" for policy in POLICIES) + ".",
@@ -222,4 +225,5 @@ def run(params: Params, options: GaitCheckOptions, reference_dir: Path, terrain_
     atomic_write_text(files["levels.csv"], levels.to_csv(index=False))
     atomic_write_text(files["summary.md"], format_summary(levels, record))
     atomic_write_text(files["run.json"], json.dumps(record, indent=2) + "\n")
+    publish_folder(out / "teacher", pack_folder(outputs.model_dir))
     return record
