@@ -25,6 +25,8 @@ COMMANDS = {
     "ablate-budget": ("stages.ablate_budget",
                       "Train the default ablation cell in segments: the step budget at which it walks (a tool, not a stage)."),
     "student-sweep": ("stages.student_sweep", "Train the student for several seeds as Ray tasks (a tool, not a stage)."),
+    "student-bar": ("stages.student_bar",
+                    "Judge the student bar for several students (seeds) on the evaluation levels (a tool, not a stage)."),
     "record": ("stages.record", "Record one policy on one level as a Rerun file (a tool, not a stage)."),
     "falls": ("stages.falls", "Classify every fall of a policy on evaluation levels: trigger, motion, category (a tool, not a stage)."),
     "transfer-check": ("stages.transfer_check",
