@@ -4,12 +4,11 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from pydantic import ValidationError
 
-from pipeline.params import ParamsError
 from pipeline.runs import gait_check as tool
 from pipeline.runs.gait_check import GaitCheckOptions
 from stages.common import ParamsOption, TeacherFolder, TerrainFolder, load_params_or_exit, reported_errors
+from stages.tool_options import parse_seeds, validated
 
 
 def gait_check(
@@ -33,17 +32,8 @@ def gait_check(
     issue's bars: contact spread <= 0.05, falls <= 10 %, flat >= 1.3 m/s, hills_rough >= 1.1 m/s."""
     loaded = load_params_or_exit(params)
     with reported_errors():
-        given = {"mirror_weight": mirror_weight, "episodes": episodes}
-        try:
-            if eval_seeds is not None:
-                given["eval_seeds"] = tuple(int(part) for part in eval_seeds.split(",") if part.strip())
-        except ValueError:
-            raise typer.BadParameter(f"expected comma-separated integers, got {eval_seeds!r}",
-                                     param_hint="--eval-seeds") from None
-        try:
-            options = GaitCheckOptions.model_validate({key: value for key, value in given.items() if value is not None})
-        except ValidationError as error:
-            raise ParamsError(f"gait-check options: {error}") from None
+        options = validated(GaitCheckOptions, {"mirror_weight": mirror_weight, "episodes": episodes,
+                                               "eval_seeds": parse_seeds(eval_seeds)}, "gait-check")
         out = out or Path(f"reports/experiments/mirror_loss_w{options.mirror_weight:g}")
         checkpoints = checkpoints or Path(f"data/checkpoints/mirror_loss/w{options.mirror_weight:g}")
         tool.run(loaded, options, teacher, terrain, out, checkpoints, reference_timing)

@@ -7,6 +7,7 @@ import typer
 
 from pipeline.runs import student_bar as tool
 from stages.common import ParamsOption, TeacherFolder, TerrainFolder, load_params_or_exit, reported_errors
+from stages.tool_options import parse_seeds
 
 
 def _parse_student(text: str) -> tuple[str, Path]:
@@ -35,13 +36,7 @@ def student_bar(
     students = dict(_parse_student(text) for text in student)
     if len(students) != len(student):
         raise typer.BadParameter("each student needs its own NAME", param_hint="--student")
-    seeds = None
-    if eval_seeds is not None:
-        try:
-            seeds = tuple(int(part) for part in eval_seeds.split(",") if part.strip())
-        except ValueError:
-            raise typer.BadParameter(f"expected comma-separated integers, got {eval_seeds!r}",
-                                     param_hint="--eval-seeds") from None
+    seeds = parse_seeds(eval_seeds)
     if episodes is not None and episodes < 1:
         raise typer.BadParameter(f"expected at least 1, got {episodes}", param_hint="--episodes")
     with reported_errors():

@@ -4,13 +4,12 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from pydantic import ValidationError
 
-from pipeline.params import ParamsError
 from pipeline.runs import transfer_check as tool
 from pipeline.runs.physics_variants import VARIANTS
 from pipeline.runs.transfer_check import TransferOptions
 from stages.common import ParamsOption, TeacherFolder, TerrainFolder, load_params_or_exit, reported_errors
+from stages.tool_options import parse_seeds, validated
 
 
 def transfer_check(
@@ -32,17 +31,8 @@ def transfer_check(
     physics, and judge whether the variant keeps >= 95 % of the distance with no more falls on every level."""
     loaded = load_params_or_exit(params)
     with reported_errors():
-        given = {"variant": variant, "episodes": episodes}
-        try:
-            if eval_seeds is not None:
-                given["eval_seeds"] = tuple(int(part) for part in eval_seeds.split(",") if part.strip())
-        except ValueError:
-            raise typer.BadParameter(f"expected comma-separated integers, got {eval_seeds!r}",
-                                     param_hint="--eval-seeds") from None
-        try:
-            options = TransferOptions.model_validate({key: value for key, value in given.items() if value is not None})
-        except ValidationError as error:
-            raise ParamsError(f"transfer-check options: {error}") from None
+        options = validated(TransferOptions, {"variant": variant, "episodes": episodes,
+                                              "eval_seeds": parse_seeds(eval_seeds)}, "transfer-check")
         out = out or Path(f"reports/experiments/transfer_{options.variant}")
         checkpoints = checkpoints or Path(f"data/checkpoints/transfer/{options.variant}")
         tool.run(loaded, options, teacher, terrain, out, checkpoints, reference_timing)

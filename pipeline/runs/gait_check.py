@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import torch
-from pydantic import Field, field_validator
+from pydantic import Field
 
 import pipeline.teacher.ppo as ppo_module
 import pipeline.teacher.train as train_module
@@ -39,6 +39,7 @@ from pipeline.params import LEVEL_NAMES, Params
 from pipeline.params.base import StrictModel
 from pipeline.reporting.stats import wilson_interval
 from pipeline.reporting.tables import markdown_table
+from pipeline.runs.tool_options import EvalSeeds, reference_training_wall_time
 from pipeline.robot import LEGS
 from pipeline.teacher.policy import TeacherPolicy
 from pipeline.teacher.symmetry import MirrorPPO, mirror_error
@@ -56,7 +57,7 @@ class GaitCheckOptions(StrictModel):
 
     mirror_weight: float = Field(1.0, gt=0.0)
     """Weight of the mirror loss (mean squared action difference)."""
-    eval_seeds: tuple[int, ...] | None = Field(None, min_length=1)
+    eval_seeds: EvalSeeds = None
     """Evaluation seeds of level index 0 (default: `evaluate.seed` and `evaluate.seed` + 1000)."""
     episodes: int | None = Field(None, ge=1)
     """Episodes per level and evaluation seed (default `evaluate.episodes`)."""
@@ -66,13 +67,6 @@ class GaitCheckOptions(StrictModel):
     """m/s, on flat."""
     min_hills_velocity: float = Field(1.1, ge=0.0)
     """m/s, on hills_rough."""
-
-    @field_validator("eval_seeds")
-    @classmethod
-    def _distinct_seeds(cls, seeds: tuple[int, ...] | None) -> tuple[int, ...] | None:
-        if seeds is not None and (len(set(seeds)) != len(seeds) or min(seeds) < 0):
-            raise ValueError(f"eval_seeds must be distinct non-negative integers, got {list(seeds)}")
-        return seeds
 
 
 @contextmanager
@@ -209,9 +203,7 @@ def run(params: Params, options: GaitCheckOptions, reference_dir: Path, terrain_
         rows += policy_rows
     table = pd.DataFrame(rows)
     levels = level_table(table, options)
-    reference_s = None
-    if reference_timing is not None and Path(reference_timing).is_file():
-        reference_s = json.loads(Path(reference_timing).read_text()).get("training_wall_time_s")
+    reference_s = reference_training_wall_time(reference_timing)
     record = {
         "settings": {**options.model_dump(mode="json"), "eval_seeds": list(seeds), "episodes": episodes},
         "candidate_training_wall_time_s": manifest["wall_time_s"], "candidate_timesteps": manifest["timesteps"],

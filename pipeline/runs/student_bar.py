@@ -26,6 +26,7 @@ from pipeline.params import LEVEL_NAMES, Params, ParamsError
 from pipeline.params.student import STUDENT_BAR_DISTANCE_RATIO, STUDENT_BAR_FALL_RATE_GAP
 from pipeline.reporting.stats import wilson_interval
 from pipeline.reporting.tables import markdown_table
+from pipeline.runs.tool_options import distinct_seeds_problem
 from pipeline.student.export import load_student_policy
 from pipeline.teacher.policy import TeacherPolicy
 from pipeline.terrain.store import load_terrains
@@ -93,8 +94,9 @@ def run(params: Params, teacher_dir: Path, students: dict[str, Path], terrain_di
     if not students:
         raise ParamsError("--student: name at least one student folder")
     seeds = eval_seeds or (params.evaluate.seed, params.evaluate.seed + 1000)
-    if len(set(seeds)) != len(seeds) or min(seeds) < 0:
-        raise ParamsError(f"--eval-seeds: expected distinct non-negative integers, got {list(seeds)}")
+    problem = distinct_seeds_problem(tuple(seeds))
+    if problem:
+        raise ParamsError(f"--eval-seeds: {problem}")
     episodes = episodes or params.evaluate.episodes
     torch.set_num_threads(1)
     files = {name: out / name for name in ("episodes.csv", "levels.csv", "summary.md", "run.json")}

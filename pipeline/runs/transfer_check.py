@@ -30,6 +30,7 @@ from pipeline.params import LEVEL_NAMES, Params
 from pipeline.params.base import StrictModel
 from pipeline.reporting.stats import ratio_of_means, stratified_bootstrap, wilson_interval
 from pipeline.reporting.tables import markdown_table
+from pipeline.runs.tool_options import EvalSeeds, reference_training_wall_time
 from pipeline.runs.bench import ceiling_rate
 from pipeline.runs.physics_variants import VARIANTS, trained_under
 from pipeline.teacher.policy import TeacherPolicy
@@ -44,7 +45,7 @@ class TransferOptions(StrictModel):
 
     variant: str
     """The cheaper physics (a name of `pipeline.runs.physics_variants.VARIANTS`)."""
-    eval_seeds: tuple[int, ...] | None = Field(None, min_length=1)
+    eval_seeds: EvalSeeds = None
     """Evaluation seeds of level index 0 (default: `evaluate.seed` and `evaluate.seed` + 1000, the evaluation's
     episodes and a second set)."""
     episodes: int | None = Field(None, ge=1)
@@ -62,13 +63,6 @@ class TransferOptions(StrictModel):
         if name not in VARIANTS:
             raise ValueError(f"unknown physics variant {name!r}; variants: {list(VARIANTS)}")
         return name
-
-    @field_validator("eval_seeds")
-    @classmethod
-    def _distinct_seeds(cls, seeds: tuple[int, ...] | None) -> tuple[int, ...] | None:
-        if seeds is not None and (len(set(seeds)) != len(seeds) or min(seeds) < 0):
-            raise ValueError(f"eval_seeds must be distinct non-negative integers, got {list(seeds)}")
-        return seeds
 
 
 def evaluation_rows(policy_name: str, teacher_dir: Path, params: Params, terrains, seeds: tuple[int, ...],
@@ -157,9 +151,7 @@ def run(params: Params, options: TransferOptions, reference_dir: Path, terrain_d
             + evaluation_rows("candidate", outputs.model_dir, params, eval_terrains, seeds, episodes))
     table = pd.DataFrame(rows)
     verdict = judge(table, options)
-    reference_s = None
-    if reference_timing is not None and Path(reference_timing).is_file():
-        reference_s = json.loads(Path(reference_timing).read_text()).get("training_wall_time_s")
+    reference_s = reference_training_wall_time(reference_timing)
     record = {
         "variant": options.variant, "description": chosen.description,
         "settings": {**options.model_dump(mode="json"), "eval_seeds": list(seeds), "episodes": episodes},
