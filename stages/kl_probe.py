@@ -11,15 +11,7 @@ from pipeline.params import ParamsError
 from pipeline.runs import kl_probe as tool
 from pipeline.runs.kl_probe import KLProbeSettings
 from stages.common import ParamsOption, load_params_or_exit, reported_errors
-
-
-def _numbers(text: str | None, kind, option: str):
-    if text is None:
-        return None
-    try:
-        return tuple(kind(part) for part in text.split(",") if part.strip())
-    except ValueError:
-        raise typer.BadParameter(f"expected comma-separated numbers, got {text!r}", param_hint=option) from None
+from stages.tool_options import parse_numbers
 
 
 def kl_probe(
@@ -37,9 +29,9 @@ def kl_probe(
     and print the KL before each step as the adaptive rule sees it (training terrains generated in memory)."""
     loaded = load_params_or_exit(params)
     with reported_errors():
-        given = {"learning_rates": _numbers(learning_rates, float, "--learning-rates"),
-                 "log_stds": _numbers(log_stds, float, "--log-stds"),
-                 "num_minibatches": _numbers(num_minibatches, int, "--num-minibatches"),
+        given = {"learning_rates": parse_numbers(learning_rates, float, "--learning-rates"),
+                 "log_stds": parse_numbers(log_stds, float, "--log-stds"),
+                 "num_minibatches": parse_numbers(num_minibatches, int, "--num-minibatches"),
                  "warmup_iterations": warmup_iterations}
         try:
             settings = KLProbeSettings.model_validate({key: value for key, value in given.items() if value is not None})

@@ -6,14 +6,20 @@ from pydantic import BaseModel, ValidationError
 from pipeline.params import ParamsError
 
 
-def parse_seeds(text: str | None, hint: str = "--eval-seeds") -> tuple[int, ...] | None:
-    """Comma-separated integers (None stays None), or a usage error naming `hint`."""
+def parse_numbers(text: str | None, kind: type, hint: str) -> tuple | None:
+    """Comma-separated numbers of `kind` (int or float; None stays None), or a usage error naming `hint`."""
     if text is None:
         return None
     try:
-        return tuple(int(part) for part in text.split(",") if part.strip())
+        return tuple(kind(part) for part in text.split(",") if part.strip())
     except ValueError:
-        raise typer.BadParameter(f"expected comma-separated integers, got {text!r}", param_hint=hint) from None
+        what = "integers" if kind is int else "numbers"
+        raise typer.BadParameter(f"expected comma-separated {what}, got {text!r}", param_hint=hint) from None
+
+
+def parse_seeds(text: str | None, hint: str = "--eval-seeds") -> tuple[int, ...] | None:
+    """Comma-separated integers (None stays None), or a usage error naming `hint`."""
+    return parse_numbers(text, int, hint)
 
 
 def validated(model: type[BaseModel], given: dict, command: str):
