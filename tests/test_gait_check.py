@@ -24,6 +24,7 @@ from pipeline.runs.gait_check import (CONTACT_COLUMNS, GaitCheckOptions, level_t
                                       verdicts)
 from pipeline.runs.terrain import TerrainOutputs
 from pipeline.runs.terrain import run as build_terrains
+from pipeline.teacher.policy import TeacherPolicy
 from pipeline.teacher.ppo import AdaptivePPO, make_ppo
 from pipeline.teacher.symmetry import MirrorPPO, mirror_error
 from pipeline.teacher.train import OBSERVATION_CLIP, TeacherOutputs, train_teacher
@@ -132,7 +133,7 @@ def test_the_bars_judge_spread_falls_and_velocity():
 
 def test_bad_options_are_named():
     with pytest.raises(ValidationError, match="mirror_weight"):
-        GaitCheckOptions(mirror_weight=0.0)
+        GaitCheckOptions(mirror_weight=-0.5)
     with pytest.raises(ValidationError, match="eval_seeds must be distinct"):
         GaitCheckOptions(eval_seeds=(3, 3))
     result = CliRunner().invoke(app, ["gait-check", "--mirror-weight", "-1"])
@@ -165,3 +166,24 @@ def test_the_command_trains_evaluates_and_writes_every_file(tiny_env, tmp_path: 
     assert (tmp_path / "candidate" / "model" / "model.zip").is_file() and (out / "training.csv").is_file()
     assert (out / "teacher" / "model.zip").read_bytes() == (tmp_path / "candidate" / "model" / "model.zip").read_bytes()
     assert "Gait check" in result.output and "Mirror error" in result.output and "sideways offset" in result.output
+
+
+def test_weight_zero_trains_todays_ppo_bit_for_bit(tiny_env, tmp_path: Path):
+    """`--mirror-weight 0` is a reference for other params (another teacher seed): the stage's own PPO."""
+    params, folder = tiny_env
+    train_teacher(params, folder / "terrain", TeacherOutputs(tmp_path / "teacher", tmp_path / "checkpoints",
+                                                             tmp_path / "training.csv"), show_progress=False)
+    params_file = tmp_path / "params.yaml"
+    params_file.write_text(json.dumps(TINY_PARAMS))
+    out = tmp_path / "gait"
+    result = CliRunner().invoke(app, [
+        "gait-check", "--mirror-weight", "0", "--eval-seeds", "5", "--episodes", "1",
+        "--params", str(params_file), "--teacher", str(tmp_path / "teacher"), "--terrain", str(folder / "terrain"),
+        "--out", str(out), "--checkpoints", str(tmp_path / "candidate"),
+        "--reference-timing", str(tmp_path / "missing.json")])
+    assert result.exit_code == 0, result.output
+    assert "today's PPO (no mirror loss)" in result.output
+    assert "train/mirror_loss" not in (out / "training.csv").read_text().splitlines()[0]
+    reference = TeacherPolicy(tmp_path / "teacher").model.policy.state_dict()
+    candidate = TeacherPolicy(tmp_path / "candidate" / "model").model.policy.state_dict()
+    assert all(torch.equal(reference[name], candidate[name]) for name in reference)

@@ -4,7 +4,8 @@ The teacher's four feet are not on the ground equally long (issue 16). The model
 (`tests/test_robot.py`), so the difference is learned. The check:
 
 1. trains a teacher with `params` (the stage's seed and budget) whose PPO adds the mirror loss
-   (`pipeline.teacher.symmetry.MirrorPPO`, weight `mirror_weight`);
+   (`pipeline.teacher.symmetry.MirrorPPO`, weight `mirror_weight`; weight 0 trains today's PPO, which gives a
+   reference for `params` that differ from the stage's, such as another teacher seed);
 2. evaluates it and the reference teacher (the stage's) on the evaluation levels, `episodes` robots per
    level and evaluation seed (level k: seed + k), deterministic actions;
 3. reports per policy, evaluation seed and level: forward velocity, falls (95 % Wilson interval), each foot's
@@ -21,7 +22,7 @@ Writes `<out>/episodes.csv` (one row per policy, evaluation seed, level and epis
 
 import json
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 
 import numpy as np
@@ -55,8 +56,8 @@ OBSERVATION_EVERY = 10
 class GaitCheckOptions(StrictModel):
     """What `quadrl gait-check` trains and the bars it judges by."""
 
-    mirror_weight: float = Field(1.0, gt=0.0)
-    """Weight of the mirror loss (mean squared action difference)."""
+    mirror_weight: float = Field(1.0, ge=0.0)
+    """Weight of the mirror loss (mean squared action difference); 0: today's PPO, no mirror loss."""
     eval_seeds: EvalSeeds = None
     """Evaluation seeds of level index 0 (default: `evaluate.seed` and `evaluate.seed` + 1000)."""
     episodes: int | None = Field(None, ge=1)
@@ -158,9 +159,11 @@ def format_summary(levels: pd.DataFrame, record: dict) -> str:
     settings = record["settings"]
     reference_s = record["reference_training_wall_time_s"]
     reference_time = f" (reference: {reference_s / 60:.1f} min)." if reference_s is not None else "."
+    weight = settings["mirror_weight"]
+    candidate = f"a mirror loss of weight {weight:g}" if weight > 0 else "today's PPO (no mirror loss)"
     lines = [
-        f"Gait check: a teacher trained with a mirror loss of weight {settings['mirror_weight']:g} against the stage's "
-        f"teacher, evaluation seeds {settings['eval_seeds']}, {settings['episodes']} episodes per level and seed.",
+        f"Gait check: a teacher trained with {candidate} against the reference teacher, evaluation seeds "
+        f"{settings['eval_seeds']}, {settings['episodes']} episodes per level and seed.",
         "",
         f"Candidate training: {record['candidate_timesteps']:,} steps, "
         f"{record['candidate_training_wall_time_s'] / 60:.1f} min" + reference_time,
@@ -195,7 +198,8 @@ def run(params: Params, options: GaitCheckOptions, reference_dir: Path, terrain_
     TeacherPolicy(reference_dir)  # a missing or damaged reference must not wait for training
     eval_terrains = load_terrains(terrain_dir, "eval")
     outputs = TeacherOutputs(checkpoints / "model", checkpoints / "checkpoints", out / "training.csv")
-    with trained_with_mirror_loss(options.mirror_weight):
+    weighted = options.mirror_weight > 0
+    with trained_with_mirror_loss(options.mirror_weight) if weighted else nullcontext():
         manifest = train_teacher(params, terrain_dir, outputs, show_progress)
     rows, symmetry = [], {}
     for policy, folder in (("reference", reference_dir), ("candidate", outputs.model_dir)):
