@@ -12,7 +12,8 @@ from stages.tool_options import parse_seeds, validated
 
 
 def gait_check(
-    mirror_weight: Annotated[float, typer.Option(help="Weight of the mirror loss (0: today's PPO, a reference for other params).")] = 1.0,
+    mirror_weight: Annotated[float, typer.Option(
+        help="Weight of the mirror loss (0: today's PPO, a reference for other params).")] = 1.0,
     eval_seeds: Annotated[str | None, typer.Option(
         help="Evaluation seeds, comma-separated (default evaluate.seed and evaluate.seed + 1000).")] = None,
     episodes: Annotated[int | None, typer.Option(

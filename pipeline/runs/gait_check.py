@@ -22,7 +22,7 @@ Writes `<out>/episodes.csv` (one row per policy, evaluation seed, level and epis
 
 import json
 from collections.abc import Iterator
-from contextlib import contextmanager, nullcontext
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +43,7 @@ from pipeline.reporting.tables import markdown_table
 from pipeline.runs.tool_options import EvalSeeds, reference_training_wall_time
 from pipeline.robot import LEGS
 from pipeline.teacher.policy import TeacherPolicy
+from pipeline.teacher.ppo import AdaptivePPO
 from pipeline.teacher.symmetry import MirrorPPO, mirror_error
 from pipeline.teacher.train import TeacherOutputs, train_teacher
 from pipeline.terrain.store import load_terrains
@@ -71,9 +72,12 @@ class GaitCheckOptions(StrictModel):
 
 
 @contextmanager
-def trained_with_mirror_loss(weight: float) -> Iterator[type[MirrorPPO]]:
+def trained_with_mirror_loss(weight: float) -> Iterator[type[AdaptivePPO]]:
     """Every teacher `train_teacher` builds or resumes inside the block is a `MirrorPPO` of `weight`; outside
-    the block the teacher's PPO is today's."""
+    the block, and inside it for weight 0, the teacher's PPO is today's."""
+    if weight == 0:
+        yield ppo_module.AdaptivePPO
+        return
     configured = type("WeightedMirrorPPO", (MirrorPPO,), {"mirror_weight": float(weight)})
     originals = ppo_module.AdaptivePPO, train_module.AdaptivePPO
     ppo_module.AdaptivePPO = train_module.AdaptivePPO = configured
@@ -198,8 +202,7 @@ def run(params: Params, options: GaitCheckOptions, reference_dir: Path, terrain_
     TeacherPolicy(reference_dir)  # a missing or damaged reference must not wait for training
     eval_terrains = load_terrains(terrain_dir, "eval")
     outputs = TeacherOutputs(checkpoints / "model", checkpoints / "checkpoints", out / "training.csv")
-    weighted = options.mirror_weight > 0
-    with trained_with_mirror_loss(options.mirror_weight) if weighted else nullcontext():
+    with trained_with_mirror_loss(options.mirror_weight):
         manifest = train_teacher(params, terrain_dir, outputs, show_progress)
     rows, symmetry = [], {}
     for policy, folder in (("reference", reference_dir), ("candidate", outputs.model_dir)):
