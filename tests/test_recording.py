@@ -17,7 +17,7 @@ from pipeline import robot
 from pipeline.evaluation.trace import collect_traces
 from pipeline.scene import build_scene
 from pipeline.viz.contents import recording_contents
-from pipeline.viz.episode import FOOT_NAMES, record_comparison, record_episode
+from pipeline.viz.episode import FOOT_NAMES, GAIT_STANCE_HEIGHT, gait_lanes, record_comparison, record_episode
 from pipeline.viz.rrd_bytes import CRC_SEED, lz4_block_decompress, xxh32
 from pipeline.viz.terrains import record_terrains
 
@@ -59,6 +59,7 @@ def test_recording_holds_terrain_bodies_forces_and_plots(recorded, terrains):  #
         | {f"/plots/reward_terms/{name}" for name in trace.term_names}
         | {f"/plots/joint_torque/{joint}" for joint in robot.ACTUATOR_NAMES}
         | {f"/plots/joint_position/{joint}" for joint in robot.ACTUATOR_NAMES}
+        | {f"/plots/gait/{foot}" for foot in FOOT_NAMES}
     )
     missing = expected_timed - set(entities)
     assert not missing, f"missing entities: {sorted(missing)}"
@@ -68,6 +69,44 @@ def test_recording_holds_terrain_bodies_forces_and_plots(recorded, terrains):  #
         assert entities[entity]["end_s"] == pytest.approx(trace.steps * trace.control_dt)
     for static in ("/world/terrain", "/world/feet/FL/trajectory", "/world/robot/base/boxes", "/description"):
         assert static in entities and entities[static]["start_s"] is None, static
+
+
+def _scalars(path: Path, entity: str) -> np.ndarray:
+    chunks = [chunk for chunk in rrc.RrdReader(path).stream() if chunk.entity_path == entity]
+    return np.concatenate([np.concatenate(chunk.to_record_batch().column("Scalars:scalars").to_pylist())
+                           for chunk in chunks])
+
+
+def test_gait_diagram_holds_each_foot_s_contacts_in_its_own_lane(terrains, tmp_path):  # noqa: F811
+    """The lanes read back from the file give the trace's contacts, and the description their shares."""
+    trace = _trace(terrains, 0.0)
+    contact = trace.foot_contact.copy()
+    contact[::3, 0] = ~contact[::3, 0]  # a gait that is not the same on every foot and step
+    contact[1::2, 3] = False
+    trace.foot_contact = contact
+    trace.summary = {**trace.summary, "contact_fraction": contact.mean(axis=0).tolist()}
+    path = record_episode(tmp_path / "gait.rrd", trace, terrains.levels[LEVEL], build_scene(terrains.levels[LEVEL]),
+                          "gait", mesh_vertices=100)
+    for k, foot in enumerate(FOOT_NAMES):
+        lane = _scalars(path, f"/plots/gait/{foot}")
+        assert np.array_equal(lane > 3 - k + GAIT_STANCE_HEIGHT / 2, contact[:, k]), foot
+        assert lane.min() >= 3 - k and lane.max() <= 3 - k + GAIT_STANCE_HEIGHT, foot
+    [description] = [chunk for chunk in rrc.RrdReader(path).stream() if chunk.entity_path == "/description"]
+    text = description.to_record_batch().column("TextDocument:text").to_pylist()[0][0]
+    shares = ", ".join(f"{foot} {share:.2f}" for foot, share in zip(FOOT_NAMES, contact.mean(axis=0), strict=True))
+    assert f"On the ground: {shares} of the time" in text
+
+
+def test_the_recorded_contacts_are_the_ones_the_evaluation_counts(recorded):
+    """The gait diagram and the evaluation's contact fractions come from the same contacts."""
+    _, trace = recorded
+    assert np.allclose(trace.foot_contact.mean(axis=0), trace.summary["contact_fraction"])
+
+
+def test_gait_lanes_refuse_contacts_of_the_wrong_shape():
+    assert gait_lanes(np.ones((2, 4), bool)).tolist() == [[3.8, 2.8, 1.8, 0.8]] * 2
+    with pytest.raises(ValueError, match=r"\(T, 4\) in \('FL', 'FR', 'RL', 'RR'\) order, got \(5, 3\)"):
+        gait_lanes(np.ones((5, 3), bool))
 
 
 def test_recording_carries_a_name_a_blueprint_and_is_small(recorded):
@@ -95,6 +134,7 @@ def test_side_by_side_recording_holds_both_policies_and_one_velocity_plot(compar
     for policy, trace in traces.items():
         assert entities[f"/{policy}/world/robot/base"]["rows"] == trace.steps
         assert entities[f"/plots/forward_velocity/{policy}"]["rows"] == trace.steps
+        assert entities[f"/{policy}/plots/gait/FL"]["rows"] == trace.steps
         assert f"/{policy}/world/terrain" in entities
     assert not any(path.startswith("/world") for path in entities)
 

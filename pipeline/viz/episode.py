@@ -9,7 +9,8 @@ episode, `"teacher/"` and `"student/"` side by side):
 - `world/feet/<foot>/trajectory`: the foot's path over the whole episode (static line strip);
 - `plots/forward_velocity`, `plots/reward_terms/<term>`, `plots/joint_torque/<joint>`,
   `plots/joint_position/<joint>`: time series;
-- `description`: what the episode was (Markdown, static).
+- `plots/gait/<foot>`: the gait diagram (footfall pattern), one lane per foot (`gait_lanes`);
+- `description`: what the episode was and each foot's share of time on the ground (Markdown, static).
 Side by side, `plots/forward_velocity/<policy>` holds both velocities for one plot.
 
 Every recording has a name and a default blueprint whose 3-D views follow the robot's base (the eye
@@ -33,6 +34,8 @@ TIMELINE = "sim_time"
 FORCE_ARROW_SCALE = 0.003
 """Arrow length per newton of foot force, m/N (the robot's weight, ~150 N, is 0.45 m)."""
 FOOT_NAMES = ("FL", "FR", "RL", "RR")
+GAIT_STANCE_HEIGHT = 0.8
+"""Rise of a foot's lane in the gait diagram while the foot is on the ground (lanes are 1 apart)."""
 
 
 FOLLOWED_BODY = robot.BASE_BODY
@@ -48,6 +51,21 @@ def follow_robot(prefix: str = "") -> rrb.EyeControls3D:
     return rrb.EyeControls3D(tracking_entity=f"/{prefix}world/robot/{FOLLOWED_BODY}")
 
 
+GAIT_VIEW_NAME = "gait: a lane is high while its foot is on the ground (" + ", ".join(FOOT_NAMES) + " from the top)"
+
+
+def gait_lanes(foot_contact: np.ndarray) -> np.ndarray:
+    """(T, 4) values of the gait diagram for (T, 4) contacts in `FOOT_NAMES` order.
+
+    Foot k's lane sits at 3 - k (FL on top, RR at the bottom) and rises by `GAIT_STANCE_HEIGHT` while the
+    foot touches the ground, so the four lanes never overlap and a trot shows as diagonal pairs in step.
+    """
+    contact = np.asarray(foot_contact, dtype=bool)
+    if contact.ndim != 2 or contact.shape[1] != len(FOOT_NAMES):
+        raise ValueError(f"foot contacts must be (T, {len(FOOT_NAMES)}) in {FOOT_NAMES} order, got {contact.shape}")
+    return (len(FOOT_NAMES) - 1 - np.arange(len(FOOT_NAMES))) + GAIT_STANCE_HEIGHT * contact
+
+
 def episode_blueprint() -> rrb.Blueprint:
     """3-D scene (following the robot) on the left, velocity, reward terms and joint plots on the right."""
     return rrb.Blueprint(
@@ -60,6 +78,7 @@ def episode_blueprint() -> rrb.Blueprint:
             ),
             rrb.Vertical(
                 rrb.TimeSeriesView(name="forward velocity (m/s)", origin="/plots/forward_velocity"),
+                rrb.TimeSeriesView(name=GAIT_VIEW_NAME, origin="/plots/gait"),
                 rrb.TimeSeriesView(name="reward terms (weighted)", origin="/plots/reward_terms"),
                 rrb.Tabs(
                     rrb.TimeSeriesView(name="joint torque (N m)", origin="/plots/joint_torque"),
@@ -84,7 +103,9 @@ def comparison_blueprint(traces: dict[str, EpisodeTrace]) -> rrb.Blueprint:
             rrb.Horizontal(
                 rrb.TimeSeriesView(name="forward velocity (m/s), " + " and ".join(traces),
                                    origin="/plots/forward_velocity"),
-                rrb.Tabs(*(rrb.TimeSeriesView(name=f"{name}: reward terms", origin=f"/{name}/plots/reward_terms")
+                rrb.Tabs(*(rrb.TimeSeriesView(name=f"{name}: {GAIT_VIEW_NAME}", origin=f"/{name}/plots/gait")
+                           for name in traces),
+                         *(rrb.TimeSeriesView(name=f"{name}: reward terms", origin=f"/{name}/plots/reward_terms")
                            for name in traces)),
                 rrb.TextDocumentView(name="episodes", origin="/description"),
                 column_shares=[2, 2, 1],
@@ -212,6 +233,9 @@ def _log_episode(
                       rr.LineStrips3D([trace.foot_position[:, k]], radii=0.004), static=True)
     if not prefix:
         _series(recording, "plots/forward_velocity", times, trace.forward_velocity)
+    lanes = gait_lanes(trace.foot_contact)
+    for k, foot in enumerate(FOOT_NAMES):
+        _series(recording, f"{prefix}plots/gait/{foot}", times, lanes[:, k])
     for k, name in enumerate(trace.term_names):
         _series(recording, f"{prefix}plots/reward_terms/{name}", times, trace.terms[:, k])
     for k, joint in enumerate(robot.ACTUATOR_NAMES):
@@ -222,7 +246,15 @@ def _log_episode(
 def _outcome(trace: EpisodeTrace) -> str:
     outcome = "fell" if trace.fell else "walked the whole episode"
     return (f"level `{trace.level}`: {outcome} after {trace.steps * trace.control_dt:.1f} s, "
-            f"{trace.summary['distance']:.1f} m forward at {trace.forward_velocity.mean():.2f} m/s on average.")
+            f"{trace.summary['distance']:.1f} m forward at {trace.forward_velocity.mean():.2f} m/s on average. "
+            f"{_stance_shares(trace)}")
+
+
+def _stance_shares(trace: EpisodeTrace) -> str:
+    """Each foot's share of the episode on the ground, and their spread (max - min)."""
+    shares = np.asarray(trace.summary["contact_fraction"], dtype=float)
+    listed = ", ".join(f"{foot} {share:.2f}" for foot, share in zip(FOOT_NAMES, shares, strict=True))
+    return f"On the ground: {listed} of the time (spread {shares.max() - shares.min():.2f})."
 
 
 def _describe(trace: EpisodeTrace, title: str) -> str:
