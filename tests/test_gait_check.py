@@ -18,6 +18,7 @@ import pipeline.teacher.ppo as ppo_module
 from pipeline.env.mirror import ACTION_MIRROR, observation_mirror
 from pipeline.env.observations import ObservationLayout
 from pipeline.env.vec_env import Go2VecEnv
+from pipeline.evaluation.gait import IN_STEP_KEYS
 from pipeline.params import LEVEL_NAMES, validate_params
 from pipeline.params.env import ObservationParams
 from pipeline.runs.gait_check import (CONTACT_COLUMNS, GaitCheckOptions, level_table, trained_with_mirror_loss,
@@ -104,7 +105,8 @@ def test_the_mirror_loss_changes_the_update_only_when_weighted(tiny_env):
         assert equal == same, f"mirror weight {weight}"
 
 
-def _episodes(contacts: dict[str, tuple[float, ...]], falls: int = 0, velocity: float = 1.4) -> pd.DataFrame:
+def _episodes(contacts: dict[str, tuple[float, ...]], falls: int = 0, velocity: float = 1.4,
+              in_step: tuple[float, ...] = (0.9, 0.8, 0.1)) -> pd.DataFrame:
     rows = []
     for policy, fractions in contacts.items():
         for seed in (1, 2):
@@ -112,7 +114,8 @@ def _episodes(contacts: dict[str, tuple[float, ...]], falls: int = 0, velocity: 
                 for episode in range(10):
                     rows.append({"policy": policy, "eval_seed": seed, "level": level, "episode": episode,
                                  "distance": 20.0, "fell": episode < falls, "forward_velocity": velocity,
-                                 **dict(zip(CONTACT_COLUMNS, fractions, strict=True))})
+                                 **dict(zip(CONTACT_COLUMNS, fractions, strict=True)),
+                                 **dict(zip(IN_STEP_KEYS, in_step, strict=True))})
     return pd.DataFrame(rows)
 
 
@@ -122,6 +125,7 @@ def test_the_bars_judge_spread_falls_and_velocity():
     levels = level_table(_episodes({"reference": lopsided, "candidate": even}), options)
     assert len(levels) == 2 * 2 * len(LEVEL_NAMES)
     assert np.allclose(levels[levels.policy == "reference"].contact_spread, 0.09)
+    assert np.allclose(levels[list(IN_STEP_KEYS)].to_numpy(), (0.9, 0.8, 0.1))
     judged = verdicts(levels)
     assert judged["candidate"] == {"gait_even": True, "falls_ok": True, "velocity_ok": True, "passes": True}
     assert not judged["reference"]["gait_even"] and not judged["reference"]["passes"]
@@ -167,6 +171,8 @@ def test_the_command_trains_evaluates_and_writes_every_file(tiny_env, tmp_path: 
     assert set(record["mean_course_offset_m"]) == {"reference", "candidate"}
     episodes = pd.read_csv(out / "episodes.csv")
     assert len(episodes) == 2 * 2 * len(LEVEL_NAMES) * 2 and set(CONTACT_COLUMNS) <= set(episodes.columns)
+    assert ((episodes[list(IN_STEP_KEYS)] >= 0) & (episodes[list(IN_STEP_KEYS)] <= 1)).all().all()
+    assert "FL-RR in step" in (out / "summary.md").read_text()
     assert len(pd.read_csv(out / "levels.csv")) == 2 * 2 * len(LEVEL_NAMES)
     assert (tmp_path / "candidate" / "model" / "model.zip").is_file() and (out / "training.csv").is_file()
     assert (out / "teacher" / "model.zip").read_bytes() == (tmp_path / "candidate" / "model" / "model.zip").read_bytes()

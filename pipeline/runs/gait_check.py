@@ -9,8 +9,9 @@ The teacher's four feet are not on the ground equally long (issue 16). The model
 2. evaluates it and the reference teacher (the stage's) on the evaluation levels, `episodes` robots per
    level and evaluation seed (level k: seed + k), deterministic actions;
 3. reports per policy, evaluation seed and level: forward velocity, falls (95 % Wilson interval), each foot's
-   contact fraction and their spread (max - min), and the policy's mirror error (`mirror_error`, on every
-   tenth step's observations);
+   contact fraction and their spread (max - min), how often the diagonal pairs and the front pair of feet are
+   in step (`pipeline.evaluation.gait`: a trot has both diagonals near 1), and the policy's mirror error
+   (`mirror_error`, on every tenth step's observations);
 4. judges both policies by the issue's bars, fixed here before any run: on every level and evaluation seed,
    a contact spread of at most `max_contact_spread` and a fall rate of at most `max_fall_rate`; on flat a
    velocity of at least `min_flat_velocity`, on hills_rough at least `min_hills_velocity`.
@@ -34,7 +35,8 @@ import pipeline.teacher.ppo as ppo_module
 import pipeline.teacher.train as train_module
 from pipeline.cluster import pack_folder, publish_folder
 from pipeline.env.observations import ObservationLayout
-from pipeline.evaluation.episodes import EpisodeRecorder, run_episodes
+from pipeline.evaluation.episodes import run_episodes
+from pipeline.evaluation.gait import IN_STEP_KEYS, InStepRecorder
 from pipeline.files import atomic_write_text, ensure_writable
 from pipeline.params import LEVEL_NAMES, Params
 from pipeline.params.base import StrictModel
@@ -87,17 +89,19 @@ def trained_with_mirror_loss(weight: float) -> Iterator[type[AdaptivePPO]]:
         ppo_module.AdaptivePPO, train_module.AdaptivePPO = originals
 
 
-class _SummaryAndObservations(EpisodeRecorder):
-    """Keeps the episode summaries and every `OBSERVATION_EVERY`-th step's observations."""
+class _SummaryAndObservations(InStepRecorder):
+    """Keeps the episode summaries with their in-step shares, and every `OBSERVATION_EVERY`-th step's
+    observations."""
 
     def __init__(self) -> None:
+        super().__init__()
         self.observations: list[np.ndarray] = []
-        self._steps = 0
+        self._observed_steps = 0
 
     def before_step(self, obs: np.ndarray) -> None:
-        if self._steps % OBSERVATION_EVERY == 0:
+        if self._observed_steps % OBSERVATION_EVERY == 0:
             self.observations.append(np.array(obs, dtype=np.float32))
-        self._steps += 1
+        self._observed_steps += 1
 
 
 def evaluate_policy(name: str, teacher_dir: Path, params: Params, terrains, seeds: tuple[int, ...],
@@ -115,7 +119,8 @@ def evaluate_policy(name: str, teacher_dir: Path, params: Params, terrains, seed
                 rows.append({"policy": name, "eval_seed": seed, "level": level, "episode": episode,
                              "distance": float(summary["distance"]), "fell": bool(summary["fell"]),
                              "forward_velocity": float(summary["forward_velocity"]),
-                             **dict(zip(CONTACT_COLUMNS, map(float, summary["contact_fraction"]), strict=True))})
+                             **dict(zip(CONTACT_COLUMNS, map(float, summary["contact_fraction"]), strict=True)),
+                             **{key: summary[key] for key in IN_STEP_KEYS}})
             observations.extend(recorder.observations)
     layout = ObservationLayout(params.env.observation)
     met = np.concatenate(observations)
@@ -136,7 +141,8 @@ def level_table(episodes: pd.DataFrame, options: GaitCheckOptions) -> pd.DataFra
         rows.append({
             "policy": policy, "eval_seed": seed, "level": level, "episodes": count, "forward_velocity": velocity,
             "falls": falls, "fall_interval": wilson_interval(falls, count), **contacts.to_dict(),
-            "contact_spread": spread, "gait_even": spread <= options.max_contact_spread,
+            "contact_spread": spread, **part[list(IN_STEP_KEYS)].mean().to_dict(),
+            "gait_even": spread <= options.max_contact_spread,
             "falls_ok": falls / count <= options.max_fall_rate,
             "velocity_ok": minimum is None or velocity >= minimum,
         })
@@ -154,11 +160,13 @@ def verdicts(levels: pd.DataFrame) -> dict[str, dict[str, bool]]:
 
 def format_summary(levels: pd.DataFrame, record: dict) -> str:
     table = markdown_table(
-        ["policy", "seed", "level", "velocity (m/s)", "falls (95 %)", *(f"{leg}" for leg in LEGS), "spread"],
+        ["policy", "seed", "level", "velocity (m/s)", "falls (95 %)", *(f"{leg}" for leg in LEGS), "spread",
+         *(key.removeprefix("in_step_").replace("_", "-") + " in step" for key in IN_STEP_KEYS)],
         [[row.policy, row.eval_seed, row.level, f"{row.forward_velocity:.2f}",
           f"{row.falls}/{row.episodes} ({row.fall_interval[0]:.0%}-{row.fall_interval[1]:.0%})",
           *(f"{getattr(row, column):.3f}" for column in CONTACT_COLUMNS),
-          f"{row.contact_spread:.3f}" + ("" if row.gait_even else " *")]
+          f"{row.contact_spread:.3f}" + ("" if row.gait_even else " *"),
+          *(f"{getattr(row, key):.2f}" for key in IN_STEP_KEYS)]
          for row in levels.itertuples()])
     settings = record["settings"]
     reference_s = record["reference_training_wall_time_s"]
@@ -181,7 +189,9 @@ def format_summary(levels: pd.DataFrame, record: dict) -> str:
         "",
         f"Bars (fixed before the run): contact spread <= {settings['max_contact_spread']:g} (* misses), falls <= "
         f"{settings['max_fall_rate']:.0%}, flat >= {settings['min_flat_velocity']:g} m/s, hills_rough >= "
-        f"{settings['min_hills_velocity']:g} m/s, on every level and seed.",
+        f"{settings['min_hills_velocity']:g} m/s, on every level and seed. The in-step shares (steps on which "
+        "both feet of a pair are in the same contact state; a trot has both diagonals near 1) describe the gait "
+        "and are not a bar.",
     ]
     for policy in POLICIES:
         verdict = record["verdicts"][policy]
