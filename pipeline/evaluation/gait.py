@@ -9,8 +9,8 @@ of step, 0; the committed teacher's FL and RR were in step on only 16-19 % of th
 
 import numpy as np
 
-from pipeline.env.vec_env import Go2VecEnv
 from pipeline.env.core import LocomotionCore, StepResult
+from pipeline.env.vec_env import Go2VecEnv
 from pipeline.evaluation.episodes import EpisodeRecorder
 from pipeline.robot import LEGS
 
