@@ -18,6 +18,10 @@ def ablate_budget(
     every: Annotated[int | None, typer.Option(help="Steps between evaluations (default 500,000).")] = None,
     episodes: Annotated[int | None, typer.Option(help="Flat episodes per evaluation (default ablate.eval_episodes).")] = None,
     target: Annotated[float | None, typer.Option(help="Distance per episode to reach, m (default 15).")] = None,
+    penalty_start_scale: Annotated[float | None, typer.Option(
+        help="Penalty curriculum: the penalties' weight scale at step 0, in [0, 1] (default 1: no curriculum).")] = None,
+    penalty_ramp_steps: Annotated[int | None, typer.Option(
+        help="Steps over which the penalty scale rises to 1 (default 500,000).")] = None,
     out: Annotated[Path, typer.Option(help="Folder for budget.csv, budget.md and run.json.")] = Path(
         "reports/experiments/ablation_budget"),
     address: Annotated[str | None, typer.Option(
@@ -28,7 +32,8 @@ def ablate_budget(
     """Train the default ablation cell in segments and evaluate it on flat after each: the budget it needs."""
     loaded = load_params_or_exit(params)
     with reported_errors():
-        given = {"max_timesteps": max_timesteps, "every": every, "episodes": episodes, "target_distance_m": target}
+        given = {"max_timesteps": max_timesteps, "every": every, "episodes": episodes, "target_distance_m": target,
+                 "penalty_start_scale": penalty_start_scale, "penalty_ramp_steps": penalty_ramp_steps}
         try:
             if seeds is not None:
                 given["seeds"] = [int(part) for part in seeds.split(",") if part.strip()]

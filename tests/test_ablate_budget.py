@@ -60,12 +60,20 @@ def test_one_tiny_probe_evaluates_after_every_segment(tiny_terrain):
     assert not ray.is_initialized() and result["node"]["ray_node_id"] is None  # outside Ray: Ray not started
     again = probe_seed(TINY.model_dump(mode="json"), 0, settings.model_dump(mode="json"), pack_folder(tiny_terrain))
     assert [row["distance_m"] for row in again["rows"]] == list(rows.distance_m)  # seeded: the same run
+    curriculum = settings.model_copy(update={"penalty_start_scale": 0.0, "penalty_ramp_steps": 128})
+    scaled = probe_seed(TINY.model_dump(mode="json"), 0, curriculum.model_dump(mode="json"), pack_folder(tiny_terrain))
+    assert [row["distance_m"] for row in scaled["rows"]] != list(rows.distance_m)  # another reward, another policy
     table = rows.assign(host="h", ray_node_id="n")[list(COLUMNS)]
     text = format_table(table, settings.model_copy(update={"target_distance_m": 1e6}), ("fixed", 0.01))
-    assert "| 0 | 128 |" in text and "seed 0: none probed" in text
+    assert "| 0 | 128 |" in text and "seed 0: none probed" in text and "Penalty curriculum" not in text
+    with_curriculum = settings.model_copy(update={"penalty_start_scale": 0.3, "penalty_ramp_steps": 500_000})
+    assert "penalties x 0.3 at step 0, rising to x 1 at 500,000 steps" in format_table(table, with_curriculum,
+                                                                                       ("fixed", 0.01))
 
 
 def test_cli_names_the_bad_option(tiny_params_file):
     result = CliRunner().invoke(app, ["ablate-budget", "--params", str(tiny_params_file), "--every", "10",
                                       "--max-timesteps", "5"])
     assert result.exit_code == 2 and "every (10) must not exceed max_timesteps (5)" in result.output
+    result = CliRunner().invoke(app, ["ablate-budget", "--params", str(tiny_params_file), "--penalty-start-scale", "2"])
+    assert result.exit_code == 2 and "penalty_start_scale" in result.output and "less than or equal to 1" in result.output

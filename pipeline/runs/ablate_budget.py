@@ -54,6 +54,11 @@ class BudgetSettings(StrictModel):
     target_distance_m: float = Field(WALK_TARGET_M, gt=0.0)
     """The distance per 20-s episode on flat the default cell should reach."""
     bootstrap_resamples: int = Field(2000, ge=100)
+    penalty_start_scale: float = Field(1.0, ge=0.0, le=1.0)
+    """Penalty curriculum (`pipeline.teacher.penalty_curriculum`): the penalties' weight scale at step 0, rising
+    linearly to 1 over `penalty_ramp_steps`. 1 (default): no curriculum, the ablation's own training."""
+    penalty_ramp_steps: int = Field(500_000, gt=0)
+    """Steps over which the penalty scale rises to 1 (only with `penalty_start_scale` < 1)."""
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -85,6 +90,7 @@ def probe_seed(raw_params: dict, seed: int, raw_settings: dict, terrain: dict[st
     from stable_baselines3.common.vec_env import VecNormalize
 
     from pipeline.env.vec_env import Go2VecEnv
+    from pipeline.teacher.penalty_curriculum import PenaltyCurriculum
     from pipeline.teacher.policy import TeacherPolicy
     from pipeline.teacher.ppo import make_ppo
     from pipeline.teacher.train import OBSERVATION_CLIP, teacher_env_params
@@ -104,11 +110,15 @@ def probe_seed(raw_params: dict, seed: int, raw_settings: dict, terrain: dict[st
         normalizer = VecNormalize(env, norm_obs=True, norm_reward=True, clip_obs=OBSERVATION_CLIP,
                                   gamma=variant.teacher.ppo.gamma)
         model = make_ppo(normalizer, variant.teacher, training_seed)
+        curriculum = None
+        if settings.penalty_start_scale < 1.0:
+            curriculum = PenaltyCurriculum(env.core.reward_function, settings.penalty_start_scale,
+                                           settings.penalty_ramp_steps)
         trained_for, model_dir = 0.0, Path(scratch) / "model"
         model_dir.mkdir()
         for budget in settings.budgets:
             start = time.perf_counter()
-            model.learn(total_timesteps=budget - model.num_timesteps, reset_num_timesteps=False)
+            model.learn(total_timesteps=budget - model.num_timesteps, reset_num_timesteps=False, callback=curriculum)
             trained_for += time.perf_counter() - start
             model.save(model_dir / "model.zip")
             normalizer.save(model_dir / "vecnormalize.pkl")
@@ -135,6 +145,8 @@ def first_budget_reaching(table: pd.DataFrame, target: float) -> dict[int, int |
 def format_table(table: pd.DataFrame, settings: BudgetSettings, cell: tuple[str, float]) -> str:
     lines = [f"Default cell ({cell[0]}, c2 = {cell[1]:g}) on {LEVEL}, deterministic policy, "
              f"{int(table.episodes.iloc[0])} episodes per budget; target {settings.target_distance_m:g} m:", "",
+             *([f"Penalty curriculum: penalties x {settings.penalty_start_scale:g} at step 0, rising to x 1 at "
+                f"{settings.penalty_ramp_steps:,} steps.", ""] if settings.penalty_start_scale < 1.0 else []),
              "| seed | steps | distance (m) [95 %] | falls | training wall time (min) |", "|---:|---:|---:|---:|---:|"]
     for row in table.itertuples():
         lines.append(f"| {row.seed} | {row.timesteps:,} | {row.distance_m:.1f} [{row.distance_low_m:.1f}, "
