@@ -23,6 +23,8 @@ from pipeline.runs.terrain import run as build_terrains
 from pipeline.teacher.variants import CONFIG_FILE, GRID_FILE, SUMMARY_FILE, variant_config, variant_grid
 from tests.conftest import TINY_PARAMS
 
+pytestmark = pytest.mark.xdist_group("ablate_grid")  # one worker: the module's local run is built once
+
 RAY = Path(sys.executable).parent / "ray"
 TINY = validate_params({**TINY_PARAMS, "ablate": {**TINY_PARAMS["ablate"], "local_cpus": 2}})
 VARIANTS = ["fixed-ent0.0-seed0", "fixed-ent0.01-seed0", "adaptive-ent0.0-seed0", "adaptive-ent0.01-seed0"]

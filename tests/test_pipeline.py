@@ -48,6 +48,7 @@ def _fresh_copy(target: Path) -> Path:
     return target
 
 
+@pytest.mark.xdist_group("pipeline_a")
 def test_dvc_repro_runs_then_is_up_to_date(repo_copy: Path):
     _run(["dvc", "repro"], repo_copy)
     assert (repo_copy / "data" / "terrain" / "terrain.json").is_file()
@@ -99,6 +100,7 @@ def test_dvc_repro_runs_then_is_up_to_date(repo_copy: Path):
     assert "Running stage" not in second
 
 
+@pytest.mark.xdist_group("pipeline_a")
 def test_dvc_exp_run_temp_with_a_set_param(repo_copy: Path):
     """An ad-hoc ablation: `dvc exp run --temp -S` reruns the pipeline with one value changed."""
     _run(["dvc", "repro"], repo_copy)
@@ -116,6 +118,7 @@ def test_dvc_exp_run_temp_with_a_set_param(repo_copy: Path):
     assert (repo_copy / "params.yaml").read_text() == before  # --temp leaves the workspace alone
 
 
+@pytest.mark.xdist_group("pipeline_a")
 def test_an_experiment_with_more_seeds_trains_only_the_new_variants(repo_copy: Path):
     """`dvc exp run -S ablate.seeds=[0,1]`: the `ablate` stage reruns (its params changed), keeps the four
     finished seed-0 variants (its output folder persists) and trains the four seed-1 ones."""
@@ -126,6 +129,7 @@ def test_an_experiment_with_more_seeds_trains_only_the_new_variants(repo_copy: P
     assert "ablate: 4 variant(s) trained, 4 kept" in output, output
 
 
+@pytest.mark.xdist_group("pipeline_b")
 def test_an_evaluate_only_experiment_reruns_only_evaluate_and_report(repo_copy: Path):
     """Checkpoints are scratch, not outputs: a temporary workspace restores every declared output from the
     cache, so only the stages whose params changed run."""
@@ -153,6 +157,7 @@ def _lock_outputs(repo: Path) -> dict[str, str]:
     return {out["path"]: out["md5"] for stage in lock.values() for out in stage.get("outs", [])}
 
 
+@pytest.mark.xdist_group("pipeline_b")
 def test_two_fresh_rebuilds_give_the_same_bytes(repo_copy: Path, tmp_path: Path):
     """Same params and code, two clones in two folders: every output is the same bytes, the Rerun recordings
     included (pipeline/viz/rrd_bytes.py), except the declared timing files (wall times)."""
@@ -169,6 +174,7 @@ def test_two_fresh_rebuilds_give_the_same_bytes(repo_copy: Path, tmp_path: Path)
     _run([str(BIN / "rerun"), "rrd", "verify", *map(str, recordings)], repo_copy)
 
 
+@pytest.mark.xdist_group("pipeline_b")
 def test_a_fresh_clone_regenerates_only_what_git_lacks_and_verifies_against_the_lock(repo_copy: Path, tmp_path: Path):
     """The small final models and the reports are committed: a clone without a DVC cache reruns only the cheap
     stages (terrains, rollouts, recordings) and `quadrl verify` finds every output equal to the committed lock."""
