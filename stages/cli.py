@@ -39,6 +39,7 @@ COMMANDS = {
     "bench": ("stages.bench", "Benchmark simulation and PPO throughput (a tool, not a stage)."),
     "screenshot": ("stages.screenshot", "Screenshot a recording in Rerun's web viewer with headless Chromium (a tool, not a stage)."),
     "verify": ("stages.verify", "Check the outputs against a reference dvc.lock, timing files aside (a tool, not a stage)."),
+    "platform": ("stages.platform_tool", "Record this machine's floating-point platform (a tool, not a stage)."),
 }
 """Command name -> (module defining a function of that name, dashes as underscores, one-line help), in the order `--help` lists them."""
 

@@ -18,6 +18,7 @@ LAYERS = (
     ("env",),
     ("scene",),
     ("terrain",),
+    ("machine",),
     ("seeds", "timing", "cluster"),
     ("params", "robot"),
     ("files", "hashing", "loading", "sources"),

@@ -44,7 +44,8 @@ def test_every_command_loads_and_every_stage_has_one():
     for name in COMMANDS:
         command = load_command(name)
         takes_params = any(p.name == "params" for p in command.params)
-        assert command.name == name and takes_params == (name not in ("verify", "screenshot")), name  # these read only a lock or a recording
+        # verify, screenshot and platform read only a lock, a recording or the machine
+        assert command.name == name and takes_params == (name not in ("verify", "screenshot", "platform")), name
     stage_commands = {stage["cmd"].split()[1] for stage in yaml.safe_load((REPO_ROOT / "dvc.yaml").read_text())["stages"].values()}
     assert stage_commands <= set(COMMANDS)
 
