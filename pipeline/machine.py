@@ -61,7 +61,7 @@ def read_description(path: Path) -> dict[str, object]:
     try:
         record = json.loads(Path(path).read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise PlatformError(f"{path}: no such platform record (write one with `quadrl platform --out {path}`)") from None
+        raise PlatformError(f"{path}: no such platform record (`quadrl platform --out {path}` writes one)") from None
     except (UnicodeDecodeError, ValueError) as error:
         raise PlatformError(f"{path}: not a JSON platform record ({error})") from None
     if not isinstance(record, dict):

@@ -103,7 +103,8 @@ def test_another_platform_with_an_agreeing_evaluation_is_reproduced_not_byte_for
 def test_an_evaluation_that_moved_beyond_chance_is_named(tmp_path, differing_locks):
     reference = _episodes(tmp_path / "ref.csv", {("teacher", "steep_slopes"): (_spread(20.0, seed=1), _falls(2))})
     current = _episodes(tmp_path / "cur.csv", {("teacher", "steep_slopes"): (_spread(20.0, seed=3), _falls(30))})
-    with pytest.raises(LockMismatchError, match=r"(?s)beyond chance.*teacher\s+steep_slopes.*falls\s+3\.1 ->\s+46\.9.*DIFFERS"):
+    expected = r"(?s)beyond chance.*teacher\s+steep_slopes.*falls\s+3\.1 ->\s+46\.9.*DIFFERS"
+    with pytest.raises(LockMismatchError, match=expected):
         run(*differing_locks, reference_episodes=reference, current_episodes=current)
 
 
