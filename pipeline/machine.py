@@ -25,16 +25,18 @@ class PlatformError(PipelineError):
     """A platform record that cannot be read."""
 
 
-def _cpuinfo_field(name: str) -> str | None:
+def _cpuinfo() -> dict[str, str]:
+    """The first value of every field of /proc/cpuinfo, read once ({} where there is none). `cpu_model` keeps its
+    own reader in `pipeline/cluster.py`, which the stages import: changing it there would rerun them."""
+    fields: dict[str, str] = {}
     try:
         with open("/proc/cpuinfo") as handle:
             for line in handle:
                 key, _, value = line.partition(":")
-                if key.strip() == name:
-                    return value.strip()
+                fields.setdefault(key.strip(), value.strip())
     except OSError:
         pass
-    return None
+    return fields
 
 
 def describe() -> dict[str, object]:
@@ -43,10 +45,11 @@ def describe() -> dict[str, object]:
     import numpy
     import torch
 
-    flags = set((_cpuinfo_field("flags") or _cpuinfo_field("Features") or "").split())
+    cpuinfo = _cpuinfo()
+    flags = set((cpuinfo.get("flags") or cpuinfo.get("Features") or "").split())
     return {
         "cpu": cpu_model(),
-        "cpu_vendor": _cpuinfo_field("vendor_id"),
+        "cpu_vendor": cpuinfo.get("vendor_id"),
         "machine": platform.machine(),
         "isa": [flag for flag in ISA_FLAGS if flag in flags],
         "torch_cpu_capability": torch.backends.cpu.get_cpu_capability(),

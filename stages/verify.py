@@ -30,11 +30,11 @@ def verify(
     if result.exact:
         typer.echo(f"verify: all {len(result.comparison.compared)} outputs equal {reference} (timing files aside)")
         return
-    differing = len(result.comparison.differing) + len(result.comparison.missing)
+    mismatches = result.comparison.mismatches
     platform = ("not recorded" if result.platform_differences is None
                 else "; ".join(result.platform_differences))
-    typer.echo(f"verify: {differing} of {len(result.comparison.compared)} outputs differ in their bytes from "
-               f"{reference}:\n  " + "\n  ".join([*result.comparison.differing, *result.comparison.missing]))
+    typer.echo(f"verify: {len(mismatches)} of {len(result.comparison.compared)} outputs differ in their bytes from "
+               f"{reference}:\n  " + "\n  ".join(mismatches))
     typer.echo(f"This machine's floating-point platform against the reference's: {platform}.")
     typer.echo(f"The evaluation agrees with {reference_episodes} (intervals of current - reference, "
                f"{tool.FAMILY_CONFIDENCE:.0%} for all together):\n  "

@@ -44,8 +44,13 @@ class LockComparison:
     """Outputs of the reference lock that the current lock lacks, or the reverse."""
 
     @property
+    def mismatches(self) -> list[str]:
+        """Every output that differs or is missing, one line each."""
+        return [*self.differing, *self.missing]
+
+    @property
     def identical(self) -> bool:
-        return not self.differing and not self.missing
+        return not self.mismatches
 
 
 def lock_outputs(path: Path) -> dict[str, tuple[str, str]]:
@@ -194,7 +199,7 @@ def run(reference: Path, current: Path, reference_episodes: Path | None = None,
     comparison = compare_locks(reference, current)
     if comparison.identical:
         return Verification(comparison)
-    lines = [*comparison.differing, *comparison.missing]
+    lines = comparison.mismatches
     summary = f"{current}: {len(lines)} output(s) differ from {reference}:\n  " + "\n  ".join(lines)
     if reference_episodes is None:
         raise LockMismatchError(summary)
