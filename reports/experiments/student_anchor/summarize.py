@@ -31,10 +31,12 @@ def read_levels(bar_dirs: list[Path]) -> pd.DataFrame:
     levels = pd.concat([pd.read_csv(folder / "levels.csv") for folder in bar_dirs], ignore_index=True)
     repeated = levels.duplicated(["student", "eval_seed", "level"])
     if repeated.any():
-        raise SystemExit(f"{[str(f) for f in bar_dirs]}: students judged twice: {sorted(set(levels.student[repeated]))}")
+        twice = sorted(set(levels.student[repeated]))
+        raise SystemExit(f"{[str(f) for f in bar_dirs]}: students judged twice: {twice}")
     teacher = levels.groupby(["eval_seed", "level"])[["teacher_falls", "teacher_distance"]].nunique()
     if (teacher > 1).any().any():
-        raise SystemExit(f"{[str(f) for f in bar_dirs]}: the runs' teacher episodes differ:\n{teacher[(teacher > 1).any(axis=1)]}")
+        differing = teacher[(teacher > 1).any(axis=1)]
+        raise SystemExit(f"{[str(f) for f in bar_dirs]}: the runs' teacher episodes differ:\n{differing}")
     return levels
 
 
@@ -50,7 +52,8 @@ def reading(bar_dirs: list[Path], metrics_pattern: str, name: str, prefix: str, 
         teacher = rows.drop_duplicates("eval_seed")
         lines.append(f"- {level}: students {wilson(int(rows.student_falls.sum()), int(rows.episodes.sum()))}, "
                      f"teacher {wilson(int(teacher.teacher_falls.sum()), int(teacher.episodes.sum()))}")
-    lines += ["", "| student | kept at | worst margins over the fine-tuning | largest drop between candidates |", "|---|---:|---|---:|"]
+    lines += ["", "| student | kept at | worst margins over the fine-tuning | largest drop between candidates |",
+              "|---|---:|---|---:|"]
     for student in per_student.index:
         seed = int(student.rsplit("seed", 1)[1])
         path = Path(overrides.get(student, metrics_pattern.format(k=seed)))
