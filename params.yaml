@@ -68,6 +68,12 @@ ablate:
   # Both schedules start from the same rate, so that only the schedule differs: the teacher's 3e-4, not the
   # seed document's 5e-4, at which the default cell stood still up to 3 M steps (quadrl ablate-budget).
   learning_rate: 0.0003
+  # Reward weights of every variant, laid over env.reward.weights. At the teacher's forward_velocity 0.4 the
+  # default cell walked (>= 15 m on flat) on 2 of 10 seeds at 1 M steps, at 1.0 on 9 of 10 (one-sided Fisher
+  # p = 0.0027, reports/experiments/forward_weight/). The teacher keeps 0.4: at 1.0 and 7 M steps both teacher
+  # seeds tried fell more on some level (reports/experiments/teacher_forward_weight/).
+  reward_weights:
+    forward_velocity: 1.0
   # Success in the ablation's evaluation: no fall and at least this far forward (m); standing still fails.
   success_min_distance_m: 5.0
   # Each variant is evaluated again on the hard levels under pushes it was not trained for (up to 1 m/s every

@@ -74,6 +74,8 @@ def test_the_config_record_holds_what_the_variant_computes_and_not_where_it_runs
     assert record == variant_config(_with(TINY, local_cpus=7), "fixed", 0.0, 0, {"train": {}}, "code")
     assert record != variant_config(_with(TINY, eval_episodes=3), "fixed", 0.0, 0, {"train": {}}, "code")
     assert record != variant_config(_with(TINY, perturbation={"friction": 0.2}), "fixed", 0.0, 0, {"train": {}}, "code")
+    assert record != variant_config(_with(TINY, reward_weights={"forward_velocity": 2.0}), "fixed", 0.0, 0,
+                                    {"train": {}}, "code")
     assert record != variant_config(TINY, "fixed", 0.0, 0, {"train": {}}, "other code")
     assert record != variant_config(TINY, "fixed", 0.0, 0, {"train": {"x": 1}}, "code")
 

@@ -271,6 +271,24 @@ def test_variant_params_replace_schedule_entropy_seed_and_budget():
     assert fixed.teacher.ppo.learning_rate == 3e-4
 
 
+def test_variant_params_lay_the_ablation_reward_weights_over_the_teachers():
+    params = validate_params({"env": {"reward": {"weights": {"forward_velocity": 0.4, "alive": 0.25}}},
+                              "ablate": {"reward_weights": {"forward_velocity": 1.0}}})
+    variant = variant_params(params, "fixed", 0.01, 0)
+    assert variant.env.reward.weights == {"forward_velocity": 1.0, "alive": 0.25}
+    assert variant.env.reward.resolved_weights()["forward_velocity"] == 1.0
+    assert params.env.reward.weights["forward_velocity"] == 0.4  # the teacher's reward is left as it was
+    unchanged = variant_params(validate_params({"env": {"reward": {"weights": {"alive": 0.25}}}}), "fixed", 0.0, 0)
+    assert unchanged.env.reward.weights == {"alive": 0.25}
+
+
+def test_ablate_reward_weights_reject_unknown_terms_and_negative_weights():
+    with pytest.raises(ValueError, match=r"ablate.reward_weights names unknown reward term\(s\) \['speed'\]"):
+        validate_params({"ablate": {"reward_weights": {"speed": 1.0}}})
+    with pytest.raises(ValueError, match="ablate.reward_weights must be >= 0.*forward_velocity"):
+        validate_params({"ablate": {"reward_weights": {"forward_velocity": -1.0}}})
+
+
 def test_variant_params_reject_an_unknown_schedule():
     with pytest.raises(ValueError, match="teacher.ppo.schedule"):
         variant_params(validate_params({}), "cosine", 0.0, 0)
@@ -350,3 +368,14 @@ def test_the_budget_section_counts_the_default_cells_seeds_that_walk():
     assert "seed 0 19.6 m, seed 1 10.0 m. **1 of 2 seeds walk the 15 m**" in text and "mean over seeds 14.8 m" in text
     empty = _budget_section(params, runs[runs.schedule == "adaptive"])
     assert "no run of the default cell (fixed, c2 = 0.01)" in empty
+    assert "ablate.reward_weights" not in text  # the ablation's reward is the teacher's
+
+
+def test_the_report_names_the_ablation_reward_weights_that_differ_from_the_teachers():
+    from pipeline.reporting.readme import _reward_change
+
+    params = validate_params({"env": {"reward": {"weights": {"forward_velocity": 0.4}}},
+                              "ablate": {"reward_weights": {"forward_velocity": 1.0, "alive": 0.0}}})
+    assert _reward_change(params) == (", with the reward weights forward_velocity 1 (teacher: 0.4) "
+                                      "(`ablate.reward_weights`)")  # alive is 0 in both: not a change
+    assert _reward_change(validate_params({"ablate": {"reward_weights": {"forward_velocity": 0.4}}})) == ""

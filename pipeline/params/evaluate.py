@@ -5,7 +5,7 @@ from typing import Literal, Self
 from pydantic import Field, field_validator, model_validator
 
 from pipeline.params.base import StrictModel
-from pipeline.params.env import RANDOMIZATION_BOUNDS
+from pipeline.params.env import RANDOMIZATION_BOUNDS, REWARD_TERM_NAMES
 from pipeline.params.terrain import LEVEL_NAMES
 
 _FRICTION_LOWEST, _FRICTION_HIGHEST, _ = RANDOMIZATION_BOUNDS["friction"]
@@ -92,6 +92,12 @@ class AblateParams(StrictModel):
     not the seed document's 5e-4: at 5e-4 the default cell stood still at every budget up to 3 M steps on both
     seeds probed (`reports/experiments/ablation_budget/`), at 3e-4 seed 0 walked 19.6 m by 1 M steps
     (`reports/experiments/ablation_budget_lr3e-4/`)."""
+    reward_weights: dict[str, float] = {}
+    """Reward weights of every variant, by term name, laid over the teacher's `env.reward.weights` (empty: the
+    teacher's reward). The ablation compares PPO settings at a short budget, and a reward under which most
+    seeds stand still at that budget compares standing robots: at the teacher's `forward_velocity` 0.4 the
+    default cell walked on 2 of 10 seeds at 1 M steps, at 1.0 on 9 of 10 (`reports/experiments/forward_weight/`).
+    Weights are >= 0, names as in `env.reward.weights`."""
     success_min_distance_m: float = Field(5.0, ge=0.0)
     """An evaluation episode succeeds when the robot does not fall *and* its base moves at least this far
     forward, m (5 m in a 20 s episode is 0.25 m/s; a robot that stands still does not succeed)."""
@@ -113,6 +119,14 @@ class AblateParams(StrictModel):
                 raise ValueError(f"{name} lists a value twice: {list(values)}")
         if any(value < 0 for value in self.ent_coefs) or any(value < 0 for value in self.seeds):
             raise ValueError("ent_coefs and seeds must be >= 0")
+        unknown = sorted(set(self.reward_weights) - set(REWARD_TERM_NAMES))
+        if unknown:
+            raise ValueError(f"ablate.reward_weights names unknown reward term(s) {unknown}; known terms: "
+                             f"{sorted(REWARD_TERM_NAMES)}")
+        negative = {name: value for name, value in self.reward_weights.items() if value < 0}
+        if negative:
+            raise ValueError(f"ablate.reward_weights must be >= 0 (a term's sign is part of its definition), "
+                             f"got {negative}")
         if self.local_cpus is not None and self.local_cpus < self.cpus_per_variant:
             raise ValueError(f"ablate.local_cpus ({self.local_cpus}) is less than ablate.cpus_per_variant "
                              f"({self.cpus_per_variant}): no variant would fit on the local Ray instance")

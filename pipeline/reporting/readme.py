@@ -199,7 +199,8 @@ def _ablation_section(params: Params, summary: pd.DataFrame, curves: str, bars: 
                "success (pushes)", "success (low friction)"]
     return "\n".join([
         "## Ablation: learning rate schedule x entropy coefficient", "",
-        f"Each run is the default teacher at {params.ablate.total_timesteps:,} steps; mean ± standard deviation "
+        f"Each run is the default teacher at {params.ablate.total_timesteps:,} steps{_reward_change(params)}; "
+        f"mean ± standard deviation "
         f"over seeds; every run starts from the learning rate {params.ablate.learning_rate:g}. Returns are "
         f"10-iteration averages of the training episodes' return; success and distance per episode are measured "
         f"afterwards with {params.ablate.eval_episodes} deterministic episodes per level, where success is no fall "
@@ -216,6 +217,17 @@ def _ablation_section(params: Params, summary: pd.DataFrame, curves: str, bars: 
     ])
 
 
+def _reward_change(params: Params) -> str:
+    """The ablation's reward weights where they differ from the teacher's (`ablate.reward_weights`), as a
+    clause: ", with the reward weights forward_velocity 1 (teacher: 0.4)"; empty where they do not differ."""
+    teacher = params.env.reward.resolved_weights()
+    changed = {name: weight for name, weight in params.ablate.reward_weights.items() if weight != teacher[name]}
+    if not changed:
+        return ""
+    weights = ", ".join(f"{name} {weight:g} (teacher: {teacher[name]:g})" for name, weight in changed.items())
+    return f", with the reward weights {weights} (`ablate.reward_weights`)"
+
+
 def _budget_section(params: Params, runs: pd.DataFrame) -> str:
     """Whether the default cell (the teacher's schedule and entropy coefficient) walks on flat at the end of
     the ablation's budget, seed by seed."""
@@ -229,7 +241,7 @@ def _budget_section(params: Params, runs: pd.DataFrame) -> str:
     return _section(
         "The step budget",
         f"The default cell ({schedule}, c2 = {ent_coef:g}, the teacher's) after {params.ablate.total_timesteps:,} "
-        f"steps from the rate {params.ablate.learning_rate:g}, mean distance on flat per 20-s episode "
+        f"steps from the rate {params.ablate.learning_rate:g}{_reward_change(params)}, mean distance on flat per 20-s episode "
         f"({params.ablate.eval_episodes} deterministic episodes per seed): {seeds}. **{reached} of {len(cell)} "
         f"seeds walk the {WALK_TARGET_M:g} m** the budget is judged by (mean over seeds "
         f"{cell.flat_distance.mean():.1f} m).")
