@@ -2,8 +2,9 @@
 
 A variant is the default teacher with its learning rate schedule, entropy coefficient and seed replaced, its
 (initial) learning rate set to `ablate.learning_rate` (both schedules start from the same rate),
-`ablate.total_timesteps` steps and the reward weights `ablate.reward_weights` laid over the teacher's. Its summary carries what the report compares: peak and final return (means
-over `SMOOTHING` PPO iterations, so one lucky batch does not count as a peak) and the value loss at the end.
+`ablate.total_timesteps` steps and the reward weights `ablate.reward_weights` laid over the teacher's. Its
+summary carries what the report compares: peak and final return (means over `SMOOTHING` PPO iterations, so
+one lucky batch does not count as a peak) and the value loss at the end.
 """
 
 import hashlib
