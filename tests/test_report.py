@@ -376,6 +376,9 @@ def test_the_report_names_the_ablation_reward_weights_that_differ_from_the_teach
 
     params = validate_params({"env": {"reward": {"weights": {"forward_velocity": 0.4}}},
                               "ablate": {"reward_weights": {"forward_velocity": 1.0, "alive": 0.0}}})
-    assert _reward_change(params) == (", with the reward weights forward_velocity 1 (teacher: 0.4) "
+    assert _reward_change(params) == (", with the reward weight forward_velocity 1 instead of the teacher's 0.4 "
                                       "(`ablate.reward_weights`)")  # alive is 0 in both: not a change
+    two = validate_params({"ablate": {"reward_weights": {"forward_velocity": 1.0, "alive": 0.5}}})
+    assert _reward_change(two).startswith(", with the reward weights forward_velocity 1 instead of the teacher's 0.4, "
+                                          "alive 0.5 instead of the teacher's 0")
     assert _reward_change(validate_params({"ablate": {"reward_weights": {"forward_velocity": 0.4}}})) == ""

@@ -219,13 +219,15 @@ def _ablation_section(params: Params, summary: pd.DataFrame, curves: str, bars: 
 
 def _reward_change(params: Params) -> str:
     """The ablation's reward weights where they differ from the teacher's (`ablate.reward_weights`), as a
-    clause: ", with the reward weights forward_velocity 1 (teacher: 0.4)"; empty where they do not differ."""
+    clause: ", with the reward weight forward_velocity 1 instead of the teacher's 0.4"; empty where they do not
+    differ."""
     teacher = params.env.reward.resolved_weights()
     changed = {name: weight for name, weight in params.ablate.reward_weights.items() if weight != teacher[name]}
     if not changed:
         return ""
-    weights = ", ".join(f"{name} {weight:g} (teacher: {teacher[name]:g})" for name, weight in changed.items())
-    return f", with the reward weights {weights} (`ablate.reward_weights`)"
+    weights = ", ".join(f"{name} {weight:g} instead of the teacher's {teacher[name]:g}"
+                        for name, weight in changed.items())
+    return f", with the reward weight{'s' if len(changed) > 1 else ''} {weights} (`ablate.reward_weights`)"
 
 
 def _budget_section(params: Params, runs: pd.DataFrame) -> str:
