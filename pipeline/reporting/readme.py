@@ -244,8 +244,8 @@ def _budget_section(params: Params, runs: pd.DataFrame) -> str:
         "The step budget",
         f"The default cell ({schedule}, c2 = {ent_coef:g}, the teacher's) after {params.ablate.total_timesteps:,} "
         f"steps from the rate {params.ablate.learning_rate:g}{_reward_change(params)}, mean distance on flat per "
-        f"20-s episode ({params.ablate.eval_episodes} deterministic episodes per seed): {seeds}. **{reached} of {len(cell)} "
-        f"seeds walk the {WALK_TARGET_M:g} m** the budget is judged by (mean over seeds "
+        f"20-s episode ({params.ablate.eval_episodes} deterministic episodes per seed): {seeds}. "
+        f"**{reached} of {len(cell)} seeds walk the {WALK_TARGET_M:g} m** the budget is judged by (mean over seeds "
         f"{cell.flat_distance.mean():.1f} m).")
 
 
