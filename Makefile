@@ -39,7 +39,7 @@ reproduce: $(INSTALLED)
 	$(BIN)/quadrl verify --reference $(REFERENCE)/dvc.lock --current dvc.lock \
 		--reference-episodes $(REFERENCE)/episodes.csv --reference-platform $(PLATFORM)
 
-# Every stage from scratch: the teacher, the student and the whole ablation retrain (about 2 hours on 2 cores), then
+# Every stage from scratch: the teacher, the student and the whole ablation retrain (2-3 hours on 2 cores), then
 # the record of this machine's floating-point platform, which `make reproduce` compares with.
 rebuild: $(INSTALLED)
 	rm -rf data/checkpoints
