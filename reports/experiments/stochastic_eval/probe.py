@@ -17,6 +17,7 @@ import torch
 
 from pipeline.env.observations import ObservationLayout
 from pipeline.evaluation.episodes import run_episodes, summarize
+from pipeline.files import atomic_write_text
 from pipeline.params import LEVEL_NAMES, load_params
 from pipeline.reporting.stats import wilson_interval
 from pipeline.teacher.policy import TeacherPolicy
@@ -50,6 +51,7 @@ def main() -> None:
     if unknown:
         parser.error(f"unknown level(s) {unknown}; levels: {list(LEVEL_NAMES)}")
     torch.set_num_threads(1)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
     params = load_params(args.params)
     terrains = load_terrains(args.terrain, "eval")
     layout = ObservationLayout(params.env.observation)
@@ -69,8 +71,8 @@ def main() -> None:
                 rows.append(row)
                 print(f"{name:28s} {row['actions']:8s} {level:14s} falls {falls:2d}/{args.episodes} "
                       f"({100 * low:.0f}-{100 * high:.0f} %)  v {row['velocity']:.2f} m/s", flush=True)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(rows, indent=1) + "\n")
+                # after every row, so that a probe stopped early keeps what it measured
+                atomic_write_text(args.out, json.dumps(rows, indent=1) + "\n")
 
 
 if __name__ == "__main__":
