@@ -42,4 +42,5 @@ for name, folder in (argument.split("=", 1) for argument in sys.argv[2:]):
         row["contact_fraction"] = np.mean([t.foot_contact.mean(axis=0) for t in traces], axis=0).round(3).tolist()
         out[f"{name}/{level}"] = row
         print(name, level, row, flush=True)
+Path(sys.argv[1]).parent.mkdir(parents=True, exist_ok=True)
 Path(sys.argv[1]).write_text(json.dumps(out, indent=2) + "\n")
