@@ -57,17 +57,18 @@ def main() -> None:
     layout = ObservationLayout(params.env.observation)
     rows = []
     for name, folder in args.teachers:
+        policy = TeacherPolicy(folder, layout=layout)
         for deterministic in (True, False):
-            policy = TeacherPolicy(folder, deterministic=deterministic, layout=layout)
+            policy.deterministic = deterministic
             for level in levels:
                 torch.manual_seed(NOISE_SEED)
                 seed = args.seed + LEVEL_NAMES.index(level)
-                summary = summarize(run_episodes(policy, params.env, terrains, level, args.episodes, seed))
-                falls = round(summary["fall_rate"] * args.episodes)
+                episodes = run_episodes(policy, params.env, terrains, level, args.episodes, seed)
+                falls = sum(bool(episode["fell"]) for episode in episodes)
                 low, high = wilson_interval(falls, args.episodes)
                 row = {"teacher": name, "actions": "mean" if deterministic else "sampled", "level": level,
                        "seed": seed, "episodes": args.episodes, "falls": falls, "fall_interval": [low, high],
-                       "velocity": round(summary["forward_velocity"], 3)}
+                       "velocity": round(summarize(episodes)["forward_velocity"], 3)}
                 rows.append(row)
                 print(f"{name:28s} {row['actions']:8s} {level:14s} falls {falls:2d}/{args.episodes} "
                       f"({100 * low:.0f}-{100 * high:.0f} %)  v {row['velocity']:.2f} m/s", flush=True)

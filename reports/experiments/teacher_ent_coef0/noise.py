@@ -35,7 +35,7 @@ def std_row(name: str, path: str, log: pd.DataFrame) -> str:
 
 def update_row(name: str, log: pd.DataFrame) -> str:
     early = log[(log["timesteps"] > 1_000_000) & (log["timesteps"] <= 2_000_000)]
-    late = log[log["timesteps"] > 6_000_000]
+    late = log[log["timesteps"] > log["timesteps"].iloc[-1] - 1_000_000]
     return (f"| {name} | {early['approx_kl'].mean():.3f} | {early['clip_fraction'].mean():.2f} | "
             f"{late['approx_kl'].mean():.3f} | {late['clip_fraction'].mean():.2f} | {late['fall_rate'].mean():.2f} |")
 
