@@ -1,0 +1,68 @@
+"""Per-level teacher summary of the 9-18 degree trio and its 9-14 degree twins, 64 episodes per level and seed.
+
+Run from the repository root: `python reports/experiments/teacher_linear_256robots_steep18_seed0/summary.py`.
+Prints velocity, falls (count, share, 95 % Wilson interval) per teacher, level and evaluation seed, the verdict
+of the pre-registered rule, and the mean share of training robots per level over the first and last 1 M steps.
+"""
+
+from pathlib import Path
+
+import pandas as pd
+
+from pipeline.reporting.stats import wilson_interval
+
+ROOT = Path("reports/experiments")
+SEEDS = (30000, 31000)
+LEVELS = ("flat", "gentle_slopes", "steep_slopes", "hills_rough")
+
+
+def level_rows(folder: Path) -> list[dict]:
+    rows = []
+    for seed in SEEDS:
+        episodes = pd.read_csv(folder / f"eval{seed}" / "episodes.csv")
+        episodes = episodes[episodes.policy == "teacher"]
+        for level in LEVELS:
+            one = episodes[episodes.level == level]
+            falls, n = int(one.fell.sum()), len(one)
+            low, high = wilson_interval(falls, n)
+            rows.append({"seed": seed, "level": level, "v": one.forward_velocity.mean(), "falls": falls, "n": n,
+                         "share": falls / n, "low": low, "high": high})
+    return rows
+
+
+def verdict(rows: list[dict]) -> str:
+    by = {(r["seed"], r["level"]): r for r in rows}
+    steep = [by[(s, "steep_slopes")]["share"] for s in SEEDS]
+    if max(steep) > 0.20:
+        return "no help"
+    others_ok = all(by[(s, level)]["share"] <= 0.10 for s in SEEDS for level in LEVELS)
+    speed_ok = all(by[(s, "flat")]["v"] >= 1.3 and by[(s, "hills_rough")]["v"] >= 1.1 for s in SEEDS)
+    return "helps" if others_ok and speed_ok else "not decided"
+
+
+def training_levels(folder: Path) -> str:
+    log = pd.read_csv(folder / "training.csv")
+    columns = [f"level_{level}" for level in LEVELS]
+    first = log[log.timesteps <= 1_000_000][columns].mean()
+    last = log[log.timesteps > log.timesteps.max() - 1_000_000][columns].mean()
+    return ("first 1 M " + " ".join(f"{v:.2f}" for v in first) + " | last 1 M " + " ".join(f"{v:.2f}" for v in last))
+
+
+def main() -> None:
+    for seed in (0, 1, 2):
+        for name in (f"teacher_linear_256robots_steep18_seed{seed}", f"teacher_linear_256robots_seed{seed}"):
+            folder = ROOT / name
+            if not (folder / "eval31000" / "episodes.csv").exists():
+                print(f"{name}: not evaluated")
+                continue
+            rows = level_rows(folder)
+            print(f"{name}: {verdict(rows)}")
+            for r in rows:
+                print(f"  {r['seed']} {r['level']:<14} {r['v']:.2f} m/s  falls {r['falls']:2d}/{r['n']}"
+                      f"  {100 * r['share']:3.0f} % ({100 * r['low']:.0f}-{100 * r['high']:.0f})")
+            if (folder / "training.csv").exists():
+                print("  training robots per level (flat gentle steep hills):", training_levels(folder))
+
+
+if __name__ == "__main__":
+    main()
