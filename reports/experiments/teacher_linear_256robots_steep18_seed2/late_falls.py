@@ -11,15 +11,17 @@ import sys
 import numpy as np
 
 from pipeline.env.observations import ObservationLayout
+from pipeline.env.sensing import quat_to_matrix
 from pipeline.evaluation.trace import collect_traces
 from pipeline.params import load_params
 from pipeline.teacher.policy import TeacherPolicy
 from pipeline.terrain.store import load_terrains
 
 
-def yaw(qpos: np.ndarray) -> np.ndarray:
-    w, x, y, z = qpos[:, 3], qpos[:, 4], qpos[:, 5], qpos[:, 6]
-    return np.degrees(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+def yaw_deg(qpos: np.ndarray) -> np.ndarray:
+    """(T,) yaw of the base's x axis from the walking direction +x, degrees (the env's heading error)."""
+    x_axis = quat_to_matrix(qpos[:, 3:7])[:, :, 0]
+    return np.degrees(np.arctan2(x_axis[:, 1], x_axis[:, 0]))
 
 
 def main(pairs: list[str]) -> None:
@@ -31,17 +33,17 @@ def main(pairs: list[str]) -> None:
         traces = collect_traces(policy, params.env, terrains, "flat", 64, params.evaluate.seed)
         steps_per_s = round(1 / traces[0].control_dt)
         for fell in (True, False):
-            group = [t for t in traces if bool(t.summary["fell"]) == fell]
+            group = [(t, yaw_deg(t.qpos)) for t in traces if bool(t.summary["fell"]) == fell]
             print(f"{name}: {'fell' if fell else 'stood'} {len(group)} of {len(traces)}")
             for start in range(0, 20, 4):
                 window = slice(start * steps_per_s, (start + 4) * steps_per_s)
-                rows = [t for t in group if len(t.forward_velocity) > window.start]
+                rows = [(t, yaw) for t, yaw in group if len(t.forward_velocity) > window.start]
                 if not rows:
                     continue
-                speed = np.mean([t.forward_velocity[window].mean() for t in rows])
-                side = np.mean([np.abs(t.qpos[window, 1]).mean() for t in rows])
-                heading = np.mean([np.abs(yaw(t.qpos[window])).mean() for t in rows])
-                signed = np.mean([yaw(t.qpos[window]).mean() for t in rows])
+                speed = np.mean([t.forward_velocity[window].mean() for t, _ in rows])
+                side = np.mean([np.abs(t.qpos[window, 1]).mean() for t, _ in rows])
+                heading = np.mean([np.abs(yaw[window]).mean() for _, yaw in rows])
+                signed = np.mean([yaw[window].mean() for _, yaw in rows])
                 print(f"  {start:2d}-{start + 4:2d} s: {len(rows):2d} episodes, speed {speed:.2f} m/s, |y| {side:.2f} m,"
                       f" |yaw| {heading:.1f} deg, mean yaw {signed:+.1f} deg")
 
