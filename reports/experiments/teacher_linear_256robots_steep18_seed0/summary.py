@@ -1,10 +1,12 @@
 """Per-level teacher summary of the 9-18 degree trio and its 9-14 degree twins, 64 episodes per level and seed.
 
-Run from the repository root: `python reports/experiments/teacher_linear_256robots_steep18_seed0/summary.py`.
-Prints velocity, falls (count, share, 95 % Wilson interval) per teacher, level and evaluation seed, the verdict
+Run from the repository root: `python reports/experiments/teacher_linear_256robots_steep18_seed0/summary.py
+[RECIPE ...]`, where each RECIPE is a folder name without its `_seed<k>` ending (default: this trio and its twins,
+`teacher_linear_256robots_steep18 teacher_linear_256robots`). Prints velocity, falls (count, share, 95 % Wilson interval) per teacher, level and evaluation seed, the verdict
 of the pre-registered rule, and the mean share of training robots per level over the first and last 1 M steps.
 """
 
+import sys
 from pathlib import Path
 
 import pandas as pd
@@ -14,6 +16,7 @@ from pipeline.reporting.stats import wilson_interval
 ROOT = Path("reports/experiments")
 SEEDS = (30000, 31000)
 LEVELS = ("flat", "gentle_slopes", "steep_slopes", "hills_rough")
+DEFAULT_RECIPES = ("teacher_linear_256robots_steep18", "teacher_linear_256robots")
 
 
 def level_rows(folder: Path) -> list[dict]:
@@ -48,9 +51,9 @@ def training_levels(folder: Path) -> str:
     return ("first 1 M " + " ".join(f"{v:.2f}" for v in first) + " | last 1 M " + " ".join(f"{v:.2f}" for v in last))
 
 
-def main() -> None:
+def main(recipes: tuple[str, ...]) -> None:
     for seed in (0, 1, 2):
-        for name in (f"teacher_linear_256robots_steep18_seed{seed}", f"teacher_linear_256robots_seed{seed}"):
+        for name in (f"{recipe}_seed{seed}" for recipe in recipes):
             folder = ROOT / name
             if not (folder / "eval31000" / "episodes.csv").exists():
                 print(f"{name}: not evaluated")
@@ -65,4 +68,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main(tuple(sys.argv[1:]) or DEFAULT_RECIPES)
