@@ -1,0 +1,54 @@
+"""Gait and symmetry of teachers on the evaluation terrains (data/terrain, root params.yaml, evaluation seed 30000,
+64 episodes per level): each foot's contact fraction and their spread (max - min; the issue's bar is 0.05), the
+diagonal pairs' in-step shares (1 in a trot), the policy's mirror error (RMS of a(o) - M_a a(M_o o) over the
+observations met, executed actions in [-1, 1]) and the mean sideways offset from the centre line (m).
+
+Run from the repository root:
+`python reports/experiments/teacher_steep18_mirror1_seed0/symmetry.py OUT.json NAME=TEACHER_DIR [NAME=TEACHER_DIR ...]`
+It uses `pipeline.runs.gait_check.evaluate_policy`, the measurement `quadrl gait-check` judges by.
+"""
+
+import json
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+from pipeline.files import atomic_write_text
+from pipeline.params import LEVEL_NAMES, load_params
+from pipeline.runs.gait_check import CONTACT_COLUMNS, evaluate_policy
+from pipeline.terrain.store import load_terrains
+
+SEED = 30000
+EPISODES = 64
+BAR = 0.05
+
+
+def main(out: Path, teachers: dict[str, Path]) -> None:
+    params = load_params(Path("params.yaml"))
+    terrains = load_terrains(Path("data/terrain"), "eval")
+    record = {"eval_seed": SEED, "episodes": EPISODES, "teachers": {}}
+    for name, folder in teachers.items():
+        rows, symmetry = evaluate_policy(name, folder, params, terrains, (SEED,), EPISODES)
+        table = pd.DataFrame(rows)
+        levels = {}
+        for level in LEVEL_NAMES:
+            one = table[table.level == level]
+            contact = [float(one[column].mean()) for column in CONTACT_COLUMNS]
+            levels[level] = {"contact_fraction": contact, "spread": max(contact) - min(contact),
+                             "falls": int(one.fell.sum()), "velocity": float(one.forward_velocity.mean())}
+        even = all(level["spread"] <= BAR for level in levels.values())
+        record["teachers"][name] = {"folder": str(folder), **symmetry, "gait_even": even, "levels": levels}
+        print(f"{name}: mirror error {symmetry['mirror_error']:.3f}, mean offset {symmetry['mean_course_offset_m']:+.2f} m, "
+              f"gait even (all spreads <= {BAR}): {'yes' if even else 'no'}")
+        for level, summary in levels.items():
+            feet = " ".join(f"{value:.3f}" for value in summary["contact_fraction"])
+            print(f"  {level:<14} contact {feet}  spread {summary['spread']:.3f}  falls {summary['falls']}/{EPISODES}"
+                  f"  v {summary['velocity']:.2f} m/s")
+    atomic_write_text(out, json.dumps(record, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 3 or any("=" not in argument for argument in sys.argv[2:]):
+        sys.exit("usage: symmetry.py OUT.json NAME=TEACHER_DIR [NAME=TEACHER_DIR ...]")
+    main(Path(sys.argv[1]), dict(argument.split("=", 1) for argument in sys.argv[2:]))
