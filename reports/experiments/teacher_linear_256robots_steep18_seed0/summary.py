@@ -1,8 +1,9 @@
-"""Per-level teacher summary of the 9-18 degree trio and its 9-14 degree twins, 64 episodes per level and seed.
+"""Per-level teacher summary of teacher trios (seeds 0, 1, 2), 64 episodes per level and evaluation seed.
 
 Run from the repository root: `python reports/experiments/teacher_linear_256robots_steep18_seed0/summary.py
-[RECIPE ...]`, where each RECIPE is a folder name without its `_seed<k>` ending (default: this trio and its twins,
-`teacher_linear_256robots_steep18 teacher_linear_256robots`). Prints velocity, falls (count, share, 95 % Wilson interval) per teacher, level and evaluation seed, the verdict
+[RECIPE ...]`, where each RECIPE is a folder name without its `_seed<k>` ending (default: the 9-18 degree trio
+and its 9-14 degree twins, `teacher_linear_256robots_steep18 teacher_linear_256robots`). Prints velocity, falls
+(count, share, 95 % Wilson interval) per teacher, level and evaluation seed, the verdict
 of the pre-registered rule, and the mean share of training robots per level over the first and last 1 M steps.
 """
 
