@@ -40,7 +40,8 @@ def main(out: Path, teachers: dict[str, Path]) -> None:
         even = all(level["spread"] <= BAR for level in levels.values())
         record["teachers"][name] = {"folder": str(folder), **symmetry, "gait_even": even, "levels": levels}
         print(f"{name}: mirror error {symmetry['mirror_error']:.3f}, "
-              f"mean offset {symmetry['mean_course_offset_m']:+.2f} m, gait even (all spreads <= {BAR}): {'yes' if even else 'no'}")
+              f"mean offset {symmetry['mean_course_offset_m']:+.2f} m, "
+              f"gait even (all spreads <= {BAR}): {'yes' if even else 'no'}")
         for level, summary in levels.items():
             feet = " ".join(f"{value:.3f}" for value in summary["contact_fraction"])
             print(f"  {level:<14} contact {feet}  spread {summary['spread']:.3f}  falls {summary['falls']}/{EPISODES}"
