@@ -30,12 +30,13 @@ def main(pairs: list[str]) -> None:
     for pair in pairs:
         name, folder = pair.split("=", 1)
         policy = TeacherPolicy(folder, deterministic=True, layout=ObservationLayout(params.env.observation))
-        traces = collect_traces(policy, params.env, terrains, "flat", 64, params.evaluate.seed)
+        traces = collect_traces(policy, params.env, terrains, "flat", params.evaluate.episodes, params.evaluate.seed)
         steps_per_s = round(1 / traces[0].control_dt)
+        episode_s = round(params.env.termination.episode_length_s)
         for fell in (True, False):
             group = [(t, yaw_deg(t.qpos)) for t in traces if bool(t.summary["fell"]) == fell]
             print(f"{name}: {'fell' if fell else 'stood'} {len(group)} of {len(traces)}")
-            for start in range(0, 20, 4):
+            for start in range(0, episode_s, 4):
                 window = slice(start * steps_per_s, (start + 4) * steps_per_s)
                 rows = [(t, yaw) for t, yaw in group if len(t.forward_velocity) > window.start]
                 if not rows:

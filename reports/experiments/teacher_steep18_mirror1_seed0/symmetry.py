@@ -5,7 +5,8 @@ observations met, executed actions in [-1, 1]) and the mean sideways offset from
 
 Run from the repository root:
 `python reports/experiments/teacher_steep18_mirror1_seed0/symmetry.py OUT.json NAME=TEACHER_DIR [NAME=TEACHER_DIR ...]`
-It uses `pipeline.runs.gait_check.evaluate_policy`, the measurement `quadrl gait-check` judges by.
+It uses `pipeline.runs.gait_check.evaluate_policy` and `level_table`, the measurement and the gait bar
+`quadrl gait-check` judges by.
 """
 
 import json
@@ -15,13 +16,14 @@ from pathlib import Path
 import pandas as pd
 
 from pipeline.files import atomic_write_text
-from pipeline.params import LEVEL_NAMES, load_params
-from pipeline.runs.gait_check import CONTACT_COLUMNS, evaluate_policy
+from pipeline.params import load_params
+from pipeline.runs.gait_check import CONTACT_COLUMNS, GaitCheckOptions, evaluate_policy, level_table
 from pipeline.terrain.store import load_terrains
 
 SEED = 30000
 EPISODES = 64
-BAR = 0.05
+OPTIONS = GaitCheckOptions()
+BAR = OPTIONS.max_contact_spread
 
 
 def main(out: Path, teachers: dict[str, Path]) -> None:
@@ -30,14 +32,11 @@ def main(out: Path, teachers: dict[str, Path]) -> None:
     record = {"eval_seed": SEED, "episodes": EPISODES, "teachers": {}}
     for name, folder in teachers.items():
         rows, symmetry = evaluate_policy(name, folder, params, terrains, (SEED,), EPISODES)
-        table = pd.DataFrame(rows)
-        levels = {}
-        for level in LEVEL_NAMES:
-            one = table[table.level == level]
-            contact = [float(one[column].mean()) for column in CONTACT_COLUMNS]
-            levels[level] = {"contact_fraction": contact, "spread": max(contact) - min(contact),
-                             "falls": int(one.fell.sum()), "velocity": float(one.forward_velocity.mean())}
-        even = all(level["spread"] <= BAR for level in levels.values())
+        table = level_table(pd.DataFrame(rows), OPTIONS)
+        levels = {row.level: {"contact_fraction": [float(getattr(row, column)) for column in CONTACT_COLUMNS],
+                              "spread": row.contact_spread, "falls": row.falls, "velocity": row.forward_velocity}
+                  for row in table.itertuples()}
+        even = bool(table.gait_even.all())
         record["teachers"][name] = {"folder": str(folder), **symmetry, "gait_even": even, "levels": levels}
         print(f"{name}: mirror error {symmetry['mirror_error']:.3f}, "
               f"mean offset {symmetry['mean_course_offset_m']:+.2f} m, "
