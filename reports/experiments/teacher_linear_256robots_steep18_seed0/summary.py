@@ -1,4 +1,4 @@
-"""Per-level teacher summary of teacher trios (seeds 0, 1, 2), 64 episodes per level and evaluation seed.
+"""Per-level teacher summary of teacher recipes (every `_seed<k>` folder), 64 episodes per level and evaluation seed.
 
 Run from the repository root: `python reports/experiments/teacher_linear_256robots_steep18_seed0/summary.py
 [RECIPE ...]`, where each RECIPE is a folder name without its `_seed<k>` ending (default: the 9-18 degree trio
@@ -52,10 +52,19 @@ def training_levels(folder: Path) -> str:
     return ("first 1 M " + " ".join(f"{v:.2f}" for v in first) + " | last 1 M " + " ".join(f"{v:.2f}" for v in last))
 
 
+def teacher_seeds(recipes: tuple[str, ...]) -> list[int]:
+    """The teacher seeds that have a folder for at least one of `recipes`, in order."""
+    found = {int(folder.name.rsplit("_seed", 1)[1]) for recipe in recipes for folder in ROOT.glob(f"{recipe}_seed*")
+             if folder.name.rsplit("_seed", 1)[1].isdigit()}
+    return sorted(found)
+
+
 def main(recipes: tuple[str, ...]) -> None:
-    for seed in (0, 1, 2):
+    for seed in teacher_seeds(recipes):
         for name in (f"{recipe}_seed{seed}" for recipe in recipes):
             folder = ROOT / name
+            if not folder.is_dir():
+                continue
             if not (folder / "eval31000" / "episodes.csv").exists():
                 print(f"{name}: not evaluated")
                 continue

@@ -1,0 +1,69 @@
+"""The pre-registered six-seed verdict of the mirror-loss recipe (PREREGISTERED.md in this folder).
+
+Run from the repository root: `python reports/experiments/teacher_steep18_mirror1_seed3/recipe_verdict.py`.
+Prints, per teacher seed of `teacher_steep18_mirror1` and of its twins without the loss
+(`teacher_linear_256robots_steep18`), the per-seed verdict of `../teacher_linear_256robots_steep18_seed0/summary.py`
+and the hard-level falls (steep_slopes + hills_rough over evaluation seeds 30000 and 31000); then the recipe's
+verdict over seeds 0-5 and the reading of the cost-of-the-loss question, both as pre-registered.
+"""
+
+import importlib.util
+from pathlib import Path
+
+SUMMARY = Path(__file__).parents[1] / "teacher_linear_256robots_steep18_seed0" / "summary.py"
+RECIPE, TWINS = "teacher_steep18_mirror1", "teacher_linear_256robots_steep18"
+NEW_SEEDS = (3, 4, 5)
+WORST_TWIN = 13
+"""Hard-level falls of 256 of the worst twin without the loss (seed 2: steep 9 + hills 4), fixed before these runs."""
+
+
+def load_summary():
+    spec = importlib.util.spec_from_file_location("summary", SUMMARY)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def seed_results(summary, recipe: str) -> dict[int, tuple[str, int, int]]:
+    """Per teacher seed with both evaluations: (verdict, hard-level falls, episodes)."""
+    results = {}
+    for seed in summary.teacher_seeds((recipe,)):
+        folder = summary.ROOT / f"{recipe}_seed{seed}"
+        if not (folder / "eval31000" / "episodes.csv").exists():
+            continue
+        rows = summary.level_rows(folder)
+        hard = [r for r in rows if r["level"] in ("steep_slopes", "hills_rough")]
+        results[seed] = (summary.verdict(rows), sum(r["falls"] for r in hard), sum(r["n"] for r in hard))
+    return results
+
+
+def recipe_verdict(verdicts: dict[int, str]) -> str:
+    new = [verdicts.get(seed) for seed in NEW_SEEDS]
+    if None in new:
+        return "no verdict (seeds " + ", ".join(str(s) for s, v in zip(NEW_SEEDS, new) if v is None) + " not evaluated)"
+    if sum(v == "no help" for v in new) >= 2:
+        return "rejected"
+    if all(v == "helps" for v in new):
+        return "adopted"
+    return "not decided"
+
+
+def main() -> None:
+    summary = load_summary()
+    recipe, twins = seed_results(summary, RECIPE), seed_results(summary, TWINS)
+    for name, results in ((RECIPE, recipe), (TWINS, twins)):
+        print(name)
+        for seed, (verdict, falls, n) in results.items():
+            print(f"  seed {seed}: {verdict:<12} hard-level falls {falls:3d}/{n}")
+    print("recipe over seeds 0-5:", recipe_verdict({seed: v for seed, (v, _, _) in recipe.items()}))
+    above = [seed for seed in NEW_SEEDS if seed in recipe and recipe[seed][1] > WORST_TWIN]
+    evaluated = [seed for seed in NEW_SEEDS if seed in recipe]
+    if len(evaluated) < len(NEW_SEEDS):
+        reading = "no reading (not every new seed evaluated)"
+    else:
+        reading = "a cost of the loss" if len(above) >= 2 else "seed spread"
+    print(f"new seeds above {WORST_TWIN}/256 hard-level falls: {above or 'none'} -> {reading}")
+
+
+if __name__ == "__main__":
+    main()
