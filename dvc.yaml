@@ -47,6 +47,7 @@ stages:
       - pipeline/env/command.py
       - pipeline/env/core.py
       - pipeline/env/curriculum.py
+      - pipeline/env/mirror.py
       - pipeline/env/noise.py
       - pipeline/env/observation_table.py
       - pipeline/env/observations.py
@@ -82,6 +83,7 @@ stages:
       - pipeline/teacher/policy.py
       - pipeline/teacher/ppo.py
       - pipeline/teacher/schedules.py
+      - pipeline/teacher/symmetry.py
       - pipeline/teacher/train.py
       - pipeline/terrain/__init__.py
       - pipeline/terrain/generate.py
@@ -112,6 +114,7 @@ stages:
       - pipeline/env/command.py
       - pipeline/env/core.py
       - pipeline/env/curriculum.py
+      - pipeline/env/mirror.py
       - pipeline/env/noise.py
       - pipeline/env/observation_table.py
       - pipeline/env/observations.py
@@ -149,6 +152,7 @@ stages:
       - pipeline/teacher/policy.py
       - pipeline/teacher/ppo.py
       - pipeline/teacher/schedules.py
+      - pipeline/teacher/symmetry.py
       - pipeline/terrain/__init__.py
       - pipeline/terrain/generate.py
       - pipeline/terrain/heightfield.py
@@ -174,6 +178,7 @@ stages:
       - pipeline/env/command.py
       - pipeline/env/core.py
       - pipeline/env/curriculum.py
+      - pipeline/env/mirror.py
       - pipeline/env/noise.py
       - pipeline/env/observation_table.py
       - pipeline/env/observations.py
@@ -221,6 +226,7 @@ stages:
       - pipeline/teacher/policy.py
       - pipeline/teacher/ppo.py
       - pipeline/teacher/schedules.py
+      - pipeline/teacher/symmetry.py
       - pipeline/teacher/train.py
       - pipeline/terrain/__init__.py
       - pipeline/terrain/generate.py
@@ -258,6 +264,7 @@ stages:
       - pipeline/env/command.py
       - pipeline/env/core.py
       - pipeline/env/curriculum.py
+      - pipeline/env/mirror.py
       - pipeline/env/noise.py
       - pipeline/env/observation_table.py
       - pipeline/env/observations.py
@@ -301,6 +308,7 @@ stages:
       - pipeline/teacher/policy.py
       - pipeline/teacher/ppo.py
       - pipeline/teacher/schedules.py
+      - pipeline/teacher/symmetry.py
       - pipeline/terrain/__init__.py
       - pipeline/terrain/generate.py
       - pipeline/terrain/heightfield.py
@@ -335,6 +343,7 @@ stages:
       - pipeline/env/command.py
       - pipeline/env/core.py
       - pipeline/env/curriculum.py
+      - pipeline/env/mirror.py
       - pipeline/env/noise.py
       - pipeline/env/observation_table.py
       - pipeline/env/observations.py
@@ -375,6 +384,7 @@ stages:
       - pipeline/teacher/policy.py
       - pipeline/teacher/ppo.py
       - pipeline/teacher/schedules.py
+      - pipeline/teacher/symmetry.py
       - pipeline/teacher/train.py
       - pipeline/teacher/value_error.py
       - pipeline/teacher/variants.py
@@ -423,6 +433,7 @@ stages:
       - pipeline/env/command.py
       - pipeline/env/core.py
       - pipeline/env/curriculum.py
+      - pipeline/env/mirror.py
       - pipeline/env/noise.py
       - pipeline/env/observation_table.py
       - pipeline/env/observations.py
@@ -467,6 +478,7 @@ stages:
       - pipeline/teacher/monitor.py
       - pipeline/teacher/ppo.py
       - pipeline/teacher/schedules.py
+      - pipeline/teacher/symmetry.py
       - pipeline/teacher/train.py
       - pipeline/teacher/variants.py
       - pipeline/terrain/__init__.py

@@ -1,6 +1,6 @@
 """`quadrl gait-check` and the mirror loss: the loss is zero for an equivariant policy and not otherwise, the
-PPO carries it only inside the block and only when weighted, the bars judge as documented, bad options are
-named, and a tiny run writes every file."""
+teacher's PPO carries it only when `teacher.ppo.mirror_weight` weights it, and keeps it when resumed, the bars
+judge as documented, bad options are named, and a tiny run writes every file."""
 
 import json
 from pathlib import Path
@@ -14,19 +14,17 @@ import torch
 from pydantic import ValidationError
 from typer.testing import CliRunner
 
-import pipeline.teacher.ppo as ppo_module
 from pipeline.env.mirror import ACTION_MIRROR, observation_mirror
 from pipeline.env.observations import ObservationLayout
 from pipeline.env.vec_env import Go2VecEnv
 from pipeline.evaluation.gait import IN_STEP_KEYS
 from pipeline.params import LEVEL_NAMES, validate_params
 from pipeline.params.env import ObservationParams
-from pipeline.runs.gait_check import (CONTACT_COLUMNS, GaitCheckOptions, level_table, trained_with_mirror_loss,
-                                      verdicts)
+from pipeline.runs.gait_check import CONTACT_COLUMNS, GaitCheckOptions, level_table, verdicts, with_mirror_weight
 from pipeline.runs.terrain import TerrainOutputs
 from pipeline.runs.terrain import run as build_terrains
 from pipeline.teacher.policy import TeacherPolicy
-from pipeline.teacher.ppo import AdaptivePPO, make_ppo
+from pipeline.teacher.ppo import AdaptivePPO, make_ppo, ppo_class
 from pipeline.teacher.symmetry import MirrorPPO, mirror_error
 from pipeline.teacher.train import OBSERVATION_CLIP, TeacherOutputs, train_teacher
 from pipeline.terrain.store import load_terrains
@@ -67,36 +65,34 @@ def tiny_env(tmp_path_factory):
     return params, folder
 
 
-def _trained(params, folder, weight: float | None):
+def _trained(params, folder, weight: float):
     from stable_baselines3.common.vec_env import VecNormalize
 
     env = Go2VecEnv(params.env, load_terrains(folder / "terrain", "train"), seed=1)
     normalizer = VecNormalize(env, clip_obs=OBSERVATION_CLIP, gamma=params.teacher.ppo.gamma)
-    if weight is None:
-        model = make_ppo(normalizer, params.teacher, seed=1)
-    else:
-        with trained_with_mirror_loss(weight):
-            model = make_ppo(normalizer, params.teacher, seed=1)
+    model = make_ppo(normalizer, with_mirror_weight(params, weight).teacher, seed=1)
     torch.manual_seed(0)
     model.learn(total_timesteps=64)
     return model
 
 
-def test_the_block_makes_the_teacher_ppo_a_weighted_mirror_ppo_and_restores_it(tiny_env):
+def test_a_weighted_mirror_loss_makes_the_teacher_ppo_a_mirror_ppo_that_resumes_with_its_weight(tiny_env, tmp_path):
     params, folder = tiny_env
     weighted = _trained(params, folder, 5.0)
     assert isinstance(weighted, MirrorPPO) and weighted.mirror_weight == 5.0
     assert np.isfinite(weighted.logger.name_to_value["train/mirror_loss"])
-    assert ppo_module.AdaptivePPO is AdaptivePPO and not isinstance(_trained(params, folder, None), MirrorPPO)
-    with pytest.raises(RuntimeError, match="inside"):
-        with trained_with_mirror_loss(1.0):
-            raise RuntimeError("inside")
-    assert ppo_module.AdaptivePPO is AdaptivePPO
+    assert type(_trained(params, folder, 0.0)) is AdaptivePPO
+    weighted.save(tmp_path / "model.zip")
+    resumed = ppo_class(with_mirror_weight(params, 5.0).teacher.ppo).load(tmp_path / "model.zip",
+                                                                          env=weighted.get_env())
+    assert isinstance(resumed, MirrorPPO) and resumed.mirror_weight == 5.0
+    resumed.learn(total_timesteps=64, reset_num_timesteps=False)
+    assert np.isfinite(resumed.logger.name_to_value["train/mirror_loss"])
 
 
 def test_the_mirror_loss_changes_the_update_only_when_weighted(tiny_env):
     params, folder = tiny_env
-    plain = _trained(params, folder, None).policy.state_dict()
+    plain = _trained(params, folder, 0.0).policy.state_dict()
     with pytest.raises(ValueError, match="mirror_weight must be >= 0"):
         MirrorPPO("MlpPolicy", "Pendulum-v1", mirror_weight=-1.0, _init_setup_model=False)
     for weight, same in ((1e-12, True), (50.0, False)):

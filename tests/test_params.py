@@ -34,6 +34,10 @@ def test_params_are_frozen():
         ({"terrain": {"levels": {"flat": {"roughness": -0.1}}}}, "terrain.levels.flat.roughness: Input should be greater than or equal to 0"),
         ({"terrain": {"levels": {"stairs": {}}}}, "terrain.levels.stairs: unknown key"),
         ({"terrain": {"seed": 2, "eval_seed": 2}}, "terrain: eval_seed must differ from seed"),
+        ({"terrain": {"train_levels": {"stairs": {}}}}, "terrain.train_levels.stairs: unknown key"),
+        ({"terrain": {"train_levels": {"steep_slopes": {"slope_deg_min": 20, "slope_deg_max": 10}}}},
+         "terrain.train_levels.steep_slopes: slope_deg_min (20.0) must be <= slope_deg_max"),
+        ({"teacher": {"ppo": {"mirror_weight": -1}}}, "teacher.ppo.mirror_weight: Input should be greater than or equal to 0"),
         ({"terrain": {"levels": {"steep_slopes": {"slope_deg_min": 20, "slope_deg_max": 10}}}}, "terrain.levels.steep_slopes: slope_deg_min (20.0) must be <= slope_deg_max"),
     ],
 )

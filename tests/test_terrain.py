@@ -12,7 +12,7 @@ from pipeline.params import LEVEL_NAMES, TerrainParams
 from pipeline.scene import build_scene
 from pipeline.runs.terrain import TerrainOutputs
 from pipeline.runs.terrain import run as build_terrains
-from pipeline.terrain.generate import generate_terrains, spawn_x
+from pipeline.terrain.generate import generate_split, generate_terrains, spawn_x
 from pipeline.terrain.heightfield import Heightfield, roughness, slope_angles_deg
 from pipeline.terrain.store import TerrainFileError, load_terrains
 
@@ -46,6 +46,25 @@ def test_ramp_angles_match_parameters(name):
     angles = np.degrees(np.arctan(np.abs(np.diff(profile)) / field.resolution))
     assert np.percentile(angles, 90) <= spec.slope_deg_max + 1.5
     assert np.percentile(angles, 50) >= spec.slope_deg_min - 1.5
+
+
+def test_train_levels_replace_only_the_named_level_of_the_training_split():
+    assert DEFAULT.training_levels() == DEFAULT.levels
+    steeper = TerrainParams(train_levels={"steep_slopes": {"slope_deg_min": 9.0, "slope_deg_max": 18.0}})
+    assert steeper.training_levels().steep_slopes.slope_deg_max == 18.0
+    assert steeper.training_levels().steep_slopes.roughness == 0.0  # a given level replaces the whole level
+    assert steeper.training_levels().hills_rough == DEFAULT.levels.hills_rough
+    plain = {split: generate_split(DEFAULT, split) for split in ("train", "eval")}
+    changed = {split: generate_split(steeper, split) for split in ("train", "eval")}
+    for name in LEVEL_NAMES:
+        assert np.array_equal(changed["eval"][name].heights, plain["eval"][name].heights)
+        same = np.array_equal(changed["train"][name].heights, plain["train"][name].heights)
+        assert same == (name != "steep_slopes"), name
+    steepest = {split: float(slope_angles_deg(changed[split]["steep_slopes"].heights, DEFAULT.resolution).max())
+                for split in changed}
+    assert steepest["train"] > 16.0 > DEFAULT.levels.steep_slopes.slope_deg_max + 1.5 > steepest["eval"] - 1.0
+    with pytest.raises(ValueError, match="split must be 'train' or 'eval', got 'test'"):
+        generate_split(DEFAULT, "test")
 
 
 def test_spawn_pad_is_flat_and_terrain_outlasts_an_episode_at_2_m_per_s():

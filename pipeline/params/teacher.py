@@ -37,6 +37,9 @@ class PPOParams(StrictModel):
     """Gradient clipping norm."""
     initial_log_std: float = Field(-0.5, ge=-10.0, le=1.0)
     """Initial log standard deviation of the Gaussian policy."""
+    mirror_weight: float = Field(0.0, ge=0.0)
+    """Weight of the mirror-symmetry loss (`pipeline.teacher.symmetry`: the mean squared difference between the
+    executed action and the mirror image of the mirrored state's action); 0: plain PPO."""
 
 
 class PolicyParams(StrictModel):

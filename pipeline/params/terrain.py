@@ -58,6 +58,25 @@ class Levels(StrictModel):
         return [(name, getattr(self, name)) for name in LEVEL_NAMES]
 
 
+class TrainLevels(StrictModel):
+    """Levels of the training terrains that differ from `levels`. A level given here replaces that whole level (its
+    keys left out take their `LevelParams` defaults, as in `levels`) on the training terrains only; the evaluation
+    terrains keep `levels`, so a policy trained on harder ground is still judged on the same ground."""
+
+    flat: LevelParams | None = None
+    """Level 1 of the training terrains; None: `levels.flat`."""
+    gentle_slopes: LevelParams | None = None
+    """Level 2 of the training terrains; None: `levels.gentle_slopes`."""
+    steep_slopes: LevelParams | None = None
+    """Level 3 of the training terrains; None: `levels.steep_slopes`."""
+    hills_rough: LevelParams | None = None
+    """Level 4 of the training terrains; None: `levels.hills_rough`."""
+
+    def given(self) -> dict[str, LevelParams]:
+        """The levels given, by name."""
+        return {name: getattr(self, name) for name in LEVEL_NAMES if getattr(self, name) is not None}
+
+
 class TerrainParams(StrictModel):
     """Curriculum terrain generation (stage `terrain`)."""
 
@@ -75,6 +94,12 @@ class TerrainParams(StrictModel):
     """Length of the flat pad at the start (x = -length/2) where robots spawn, metres."""
     levels: Levels = Levels()
     """Shape of each curriculum level."""
+    train_levels: TrainLevels = TrainLevels()
+    """Levels of the training terrains only (default: none, both splits use `levels`)."""
+
+    def training_levels(self) -> Levels:
+        """The levels of the training terrains: `levels` with `train_levels` in place."""
+        return self.levels.model_copy(update=self.train_levels.given())
 
     @model_validator(mode="after")
     def _consistent(self) -> Self:

@@ -3,9 +3,9 @@
 The teacher's four feet are not on the ground equally long (issue 16). The model is left-right symmetric
 (`tests/test_robot.py`), so the difference is learned. The check:
 
-1. trains a teacher with `params` (the stage's seed and budget) whose PPO adds the mirror loss
-   (`pipeline.teacher.symmetry.MirrorPPO`, weight `mirror_weight`; weight 0 trains today's PPO, which gives a
-   reference for `params` that differ from the stage's, such as another teacher seed);
+1. trains a teacher with `params` (the stage's seed and budget) whose PPO adds the mirror loss of weight
+   `mirror_weight` (`teacher.ppo.mirror_weight` set to it; weight 0 trains plain PPO, which gives a reference
+   for `params` that differ from the stage's, such as another teacher seed);
 2. evaluates it and the reference teacher (the stage's) on the evaluation levels, `episodes` robots per
    level and evaluation seed (level k: seed + k), deterministic actions;
 3. reports per policy, evaluation seed and level: forward velocity, falls (95 % Wilson interval), each foot's
@@ -22,8 +22,6 @@ Writes `<out>/episodes.csv` (one row per policy, evaluation seed, level and epis
 """
 
 import json
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -31,8 +29,6 @@ import pandas as pd
 import torch
 from pydantic import Field
 
-import pipeline.teacher.ppo as ppo_module
-import pipeline.teacher.train as train_module
 from pipeline.cluster import pack_folder, publish_folder
 from pipeline.env.observations import ObservationLayout
 from pipeline.evaluation.episodes import run_episodes
@@ -45,8 +41,7 @@ from pipeline.reporting.tables import markdown_table
 from pipeline.runs.tool_options import EvalSeeds, reference_training_wall_time
 from pipeline.robot import LEGS
 from pipeline.teacher.policy import TeacherPolicy
-from pipeline.teacher.ppo import AdaptivePPO
-from pipeline.teacher.symmetry import MirrorPPO, mirror_error
+from pipeline.teacher.symmetry import mirror_error
 from pipeline.teacher.train import TeacherOutputs, train_teacher
 from pipeline.terrain.store import load_terrains
 
@@ -73,20 +68,10 @@ class GaitCheckOptions(StrictModel):
     """m/s, on hills_rough."""
 
 
-@contextmanager
-def trained_with_mirror_loss(weight: float) -> Iterator[type[AdaptivePPO]]:
-    """Every teacher `train_teacher` builds or resumes inside the block is a `MirrorPPO` of `weight`; outside
-    the block, and inside it for weight 0, the teacher's PPO is today's."""
-    if weight == 0:
-        yield ppo_module.AdaptivePPO
-        return
-    configured = type("WeightedMirrorPPO", (MirrorPPO,), {"mirror_weight": float(weight)})
-    originals = ppo_module.AdaptivePPO, train_module.AdaptivePPO
-    ppo_module.AdaptivePPO = train_module.AdaptivePPO = configured
-    try:
-        yield configured
-    finally:
-        ppo_module.AdaptivePPO, train_module.AdaptivePPO = originals
+def with_mirror_weight(params: Params, weight: float) -> Params:
+    """`params` with the teacher's mirror-loss weight set to `weight` (already checked by `GaitCheckOptions`)."""
+    ppo = params.teacher.ppo.model_copy(update={"mirror_weight": float(weight)})
+    return params.model_copy(update={"teacher": params.teacher.model_copy(update={"ppo": ppo})})
 
 
 class _SummaryAndObservations(InStepRecorder):
@@ -212,8 +197,7 @@ def run(params: Params, options: GaitCheckOptions, reference_dir: Path, terrain_
     TeacherPolicy(reference_dir)  # a missing or damaged reference must not wait for training
     eval_terrains = load_terrains(terrain_dir, "eval")
     outputs = TeacherOutputs(checkpoints / "model", checkpoints / "checkpoints", out / "training.csv")
-    with trained_with_mirror_loss(options.mirror_weight):
-        manifest = train_teacher(params, terrain_dir, outputs, show_progress)
+    manifest = train_teacher(with_mirror_weight(params, options.mirror_weight), terrain_dir, outputs, show_progress)
     rows, symmetry = [], {}
     for policy, folder in (("reference", reference_dir), ("candidate", outputs.model_dir)):
         policy_rows, symmetry[policy] = evaluate_policy(policy, folder, params, eval_terrains, seeds, episodes)

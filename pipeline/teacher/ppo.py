@@ -14,7 +14,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.buffers import RolloutBuffer
 from stable_baselines3.common.vec_env import VecEnv
 
-from pipeline.params.teacher import TeacherParams, minibatch_problem
+from pipeline.params.teacher import PPOParams, TeacherParams, minibatch_problem
 from pipeline.teacher.guard import attach_update_guard
 from pipeline.teacher.monitor import TrainingDivergedError
 from pipeline.teacher.schedules import KLAdaptiveLR, fixed, gaussian_kl, linear
@@ -90,8 +90,18 @@ class AdaptivePPO(PPO):
             group["lr"] = lr
 
 
+def ppo_class(ppo: PPOParams) -> type[AdaptivePPO]:
+    """The PPO class that trains, and resumes, a teacher of `ppo`: `AdaptivePPO`, or `MirrorPPO` when the mirror
+    loss is weighted (a loaded `MirrorPPO` restores its weight from the file)."""
+    if ppo.mirror_weight == 0.0:
+        return AdaptivePPO
+    from pipeline.teacher.symmetry import MirrorPPO  # it subclasses AdaptivePPO, so it imports this module
+
+    return MirrorPPO
+
+
 def make_ppo(env: VecEnv, params: TeacherParams, seed: int, verbose: int = 0) -> AdaptivePPO:
-    """PPO on `env` with the teacher's hyperparameters, networks and learning-rate schedule."""
+    """PPO on `env` with the teacher's hyperparameters, networks, learning-rate schedule and mirror loss."""
     ppo = params.ppo
     problem = minibatch_problem(env.num_envs, "the number of robots", ppo)
     if problem:
@@ -104,10 +114,12 @@ def make_ppo(env: VecEnv, params: TeacherParams, seed: int, verbose: int = 0) ->
         learning_rate = linear(ppo.learning_rate)
     else:  # adaptive: the schedule object reports its current rate to SB3 and adjusts it per minibatch
         learning_rate = kl_schedule = KLAdaptiveLR(ppo.learning_rate, ppo.target_kl)
-    return AdaptivePPO(
+    mirror = {"mirror_weight": ppo.mirror_weight} if ppo.mirror_weight else {}
+    return ppo_class(ppo)(
         "MlpPolicy",
         env,
         kl_schedule=kl_schedule,
+        **mirror,
         learning_rate=learning_rate,
         n_steps=ppo.n_steps,
         batch_size=rollout // ppo.num_minibatches,

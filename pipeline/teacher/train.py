@@ -19,7 +19,7 @@ from pipeline.seeds import seed_for
 from pipeline.teacher.checkpoints import MANIFEST_FILE, MODEL_FILE, NORMALIZER_FILE, Checkpoint, CheckpointStore
 from pipeline.teacher.model_file import make_reproducible
 from pipeline.teacher.monitor import TrainingMonitor
-from pipeline.teacher.ppo import AdaptivePPO, make_ppo
+from pipeline.teacher.ppo import AdaptivePPO, make_ppo, ppo_class
 from pipeline.terrain.store import load_terrains
 
 OBSERVATION_CLIP = 10.0
@@ -122,7 +122,8 @@ def _train(params: Params, terrain_dir: Path, outputs: TeacherOutputs, show_prog
     resumed: Checkpoint | None = store.latest()
     if resumed is not None:
         normalizer = resumed.load(resumed.normalizer, lambda path: VecNormalize.load(str(path), env))
-        model = resumed.load(resumed.model, lambda path: AdaptivePPO.load(path, env=normalizer, device="cpu"))
+        algorithm = ppo_class(settings.ppo)
+        model = resumed.load(resumed.model, lambda path: algorithm.load(path, env=normalizer, device="cpu"))
         rows = resumed.load(resumed.log, read_checkpoint_log)
         print(f"teacher: resuming from {resumed.folder} at {resumed.timesteps} steps")
     else:

@@ -8,6 +8,7 @@ robots spawn; the hills and bumps fade in over one metre after it.
 import numpy as np
 
 from pipeline.params import LEVEL_NAMES, LevelParams, TerrainParams
+from pipeline.params.terrain import Levels
 from pipeline.terrain.heightfield import Heightfield
 
 HILL_COMPONENTS = 3
@@ -76,10 +77,21 @@ def generate_level(params: TerrainParams, level: LevelParams, rng: np.random.Gen
     return Heightfield(heights.astype(np.float32), params.resolution)
 
 
-def generate_terrains(params: TerrainParams, seed: int) -> dict[str, Heightfield]:
-    """All curriculum levels, each from its own child stream of `seed` (so levels are independent)."""
+def generate_terrains(params: TerrainParams, seed: int, levels: Levels | None = None) -> dict[str, Heightfield]:
+    """All curriculum levels (`levels`, default `params.levels`), each from its own child stream of `seed` (so
+    levels are independent)."""
     streams = np.random.SeedSequence(seed).spawn(len(LEVEL_NAMES))
     return {
         name: generate_level(params, level, np.random.default_rng(stream))
-        for (name, level), stream in zip(params.levels.items(), streams, strict=True)
+        for (name, level), stream in zip((levels or params.levels).items(), streams, strict=True)
     }
+
+
+def generate_split(params: TerrainParams, split: str) -> dict[str, Heightfield]:
+    """The levels of one split: the training terrains (`seed`, `training_levels()`) or the evaluation terrains
+    (`eval_seed`, `levels`)."""
+    if split == "train":
+        return generate_terrains(params, params.seed, params.training_levels())
+    if split == "eval":
+        return generate_terrains(params, params.eval_seed, params.levels)
+    raise ValueError(f"split must be 'train' or 'eval', got {split!r}")

@@ -144,9 +144,8 @@ def load_terrains(folder: Path | str, split: str = "train") -> TerrainSet:
 
 def generate_terrain_set(params: TerrainParams, split: str = "train") -> TerrainSet:
     """The split's levels generated in memory, as `load_terrains` would read them after `quadrl terrain`."""
-    from pipeline.terrain.generate import generate_terrains
+    from pipeline.terrain.generate import generate_split
 
-    if split not in SPLITS:
-        raise ValueError(f"split must be one of {SPLITS}, got {split!r}")
+    levels = generate_split(params, split)
     seed = params.seed if split == "train" else params.eval_seed
-    return TerrainSet(levels=generate_terrains(params, seed), spawn_x=spawn_x(params), metadata={"seed": seed})
+    return TerrainSet(levels=levels, spawn_x=spawn_x(params), metadata={"seed": seed})

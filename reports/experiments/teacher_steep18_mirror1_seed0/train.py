@@ -1,11 +1,11 @@
 """Train the teacher stage with PPO plus the mirror-symmetry loss, for the issue-16 probe of this folder.
 
-`quadrl teacher` cannot switch the mirror loss on (the pipeline's teacher does not use it), and `quadrl
-gait-check` evaluates on the training terrain's own evaluation split, which here is the 9-18 degree one. This
-script runs exactly the teacher stage's work (`pipeline.runs.teacher.run`: train, then the stage's 16-episode
-check) inside `pipeline.runs.gait_check.trained_with_mirror_loss`, the block `quadrl gait-check` trains in, so
-that the PPO is `pipeline.teacher.symmetry.MirrorPPO` of the given weight. The pre-registered evaluation is
-`quadrl evaluate` on data/terrain afterwards (see PREREGISTERED.md).
+When these probes ran, `quadrl teacher` could not switch the mirror loss on, and `quadrl gait-check` evaluates on
+the training terrain's own evaluation split, which here is the 9-18 degree one. This script runs exactly the
+teacher stage's work (`pipeline.runs.teacher.run`: train, then the stage's 16-episode check) with
+`teacher.ppo.mirror_weight` set to the given weight, so that the PPO is `pipeline.teacher.symmetry.MirrorPPO` of
+that weight (the probes ran it inside the block `quadrl gait-check` then trained in, which built the same PPO).
+The pre-registered evaluation is `quadrl evaluate` on data/terrain afterwards (see PREREGISTERED.md).
 
 Run from the repository root:
     python reports/experiments/teacher_steep18_mirror1_seed0/train.py FOLDER --mirror-weight 1 \
@@ -19,7 +19,7 @@ from pathlib import Path
 
 from pipeline.params import load_params
 from pipeline.runs import teacher as stage
-from pipeline.runs.gait_check import trained_with_mirror_loss
+from pipeline.runs.gait_check import with_mirror_weight
 from pipeline.teacher.train import TeacherOutputs
 
 
@@ -34,9 +34,8 @@ def main() -> None:
         parser.error(f"--mirror-weight must be > 0 (got {args.mirror_weight}); weight 0 is plain `quadrl teacher`")
     params = load_params(args.folder / "params.yaml")
     outputs = TeacherOutputs(args.folder / "teacher", args.checkpoints, args.folder / "training.csv")
-    with trained_with_mirror_loss(args.mirror_weight):
-        results = stage.run(params, args.terrain, outputs, args.folder / "metrics.json",
-                            args.folder / "timing.json", show_progress=False)
+    results = stage.run(with_mirror_weight(params, args.mirror_weight), args.terrain, outputs,
+                        args.folder / "metrics.json", args.folder / "timing.json", show_progress=False)
     print(f"{args.folder}: {results['timesteps']} steps in {results['timing']['training_wall_time_s'] / 60:.1f} min")
     for level, summary in results["levels"].items():
         print(f"  {level:<14} v {summary['forward_velocity']:5.2f} m/s  falls {summary['fall_rate']:4.2f}")
