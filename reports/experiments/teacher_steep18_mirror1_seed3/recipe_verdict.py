@@ -38,14 +38,26 @@ def seed_results(summary, recipe: str) -> dict[int, tuple[str, int, int]]:
 
 
 def recipe_verdict(verdicts: dict[int, str]) -> str:
-    new = [verdicts.get(seed) for seed in NEW_SEEDS]
-    if None in new:
-        return "no verdict (seeds " + ", ".join(str(s) for s, v in zip(NEW_SEEDS, new) if v is None) + " not evaluated)"
+    """The pre-registered rule; a new seed without a verdict (stopped by the time rule) rules out *adopted*."""
+    new = [verdicts[seed] for seed in NEW_SEEDS if seed in verdicts]
+    missing = [str(seed) for seed in NEW_SEEDS if seed not in verdicts]
     if sum(v == "no help" for v in new) >= 2:
         return "rejected"
-    if all(v == "helps" for v in new):
+    if not missing and all(v == "helps" for v in new):
         return "adopted"
-    return "not decided"
+    return "not decided" + (f" (seed {', '.join(missing)} without a verdict: cannot be adopted)" if missing else "")
+
+
+def loss_reading(hard_falls: dict[int, int]) -> str:
+    """Cost of the loss (>= 2 new seeds above the worst twin) or seed spread (<= 1), counting a new seed without
+    a verdict as above when that could change the reading."""
+    above = sum(hard_falls[seed] > WORST_TWIN for seed in NEW_SEEDS if seed in hard_falls)
+    missing = sum(seed not in hard_falls for seed in NEW_SEEDS)
+    if above >= 2:
+        return "a cost of the loss"
+    if above + missing <= 1:
+        return "seed spread"
+    return "no reading (too few new seeds evaluated)"
 
 
 def main() -> None:
@@ -56,14 +68,10 @@ def main() -> None:
         for seed, (verdict, falls, n) in results.items():
             print(f"  seed {seed}: {verdict:<12} hard-level falls {falls:3d}/{n}")
     print("recipe over seeds 0-5:", recipe_verdict({seed: v for seed, (v, _, _) in recipe.items()}))
-    above = [seed for seed in NEW_SEEDS if seed in recipe and recipe[seed][1] > WORST_TWIN]
-    evaluated = [seed for seed in NEW_SEEDS if seed in recipe]
-    if len(evaluated) < len(NEW_SEEDS):
-        reading = "no reading (not every new seed evaluated)"
-    else:
-        reading = "a cost of the loss" if len(above) >= 2 else "seed spread"
-    print(f"new seeds above {WORST_TWIN}/256 hard-level falls: {above or 'none'} -> {reading}")
-
+    hard = {seed: falls for seed, (_, falls, _) in recipe.items() if seed in NEW_SEEDS}
+    above = [seed for seed, falls in hard.items() if falls > WORST_TWIN]
+    print(f"new seeds above {WORST_TWIN}/256 hard-level falls: {above or 'none'} of {sorted(hard)} -> "
+          f"{loss_reading(hard)}")
 
 if __name__ == "__main__":
     main()
