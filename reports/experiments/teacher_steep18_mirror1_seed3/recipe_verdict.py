@@ -3,8 +3,9 @@
 Run from the repository root: `python reports/experiments/teacher_steep18_mirror1_seed3/recipe_verdict.py`.
 Prints, per teacher seed of `teacher_steep18_mirror1` and of its twins without the loss
 (`teacher_linear_256robots_steep18`), the per-seed verdict of `../teacher_linear_256robots_steep18_seed0/summary.py`
-and the hard-level falls (steep_slopes + hills_rough over evaluation seeds 30000 and 31000); then the recipe's
-verdict over seeds 0-5 and the reading of the cost-of-the-loss question, both as pre-registered.
+and the hard-level falls (steep_slopes + hills_rough over evaluation seeds 30000 and 31000); the falls per level
+over the evaluated seeds (descriptive); then the recipe's verdict over seeds 0-5 and the reading of the
+cost-of-the-loss question, both as pre-registered.
 """
 
 import importlib.util
@@ -37,6 +38,19 @@ def seed_results(summary, recipe: str) -> dict[int, tuple[str, int, int]]:
     return results
 
 
+def pooled_falls(summary, recipe: str, seeds: list[int]) -> str:
+    """Falls per level over `seeds` and both evaluation seeds, with the per-seed range (the seeds' spread, which a
+    pooled interval would hide)."""
+    parts = []
+    for level in summary.LEVELS:
+        per_seed = [sum(r["falls"] for r in summary.level_rows(summary.ROOT / f"{recipe}_seed{seed}")
+                        if r["level"] == level) for seed in seeds]
+        n = 2 * 64 * len(seeds)
+        parts.append(f"{level} {sum(per_seed)}/{n} ({100 * sum(per_seed) / n:.1f} %, per seed {min(per_seed)}-"
+                     f"{max(per_seed)} of 128)")
+    return "; ".join(parts)
+
+
 def recipe_verdict(verdicts: dict[int, str]) -> str:
     """The pre-registered rule; a new seed without a verdict (stopped by the time rule) rules out *adopted*."""
     new = [verdicts[seed] for seed in NEW_SEEDS if seed in verdicts]
@@ -67,6 +81,8 @@ def main() -> None:
         print(name)
         for seed, (verdict, falls, n) in results.items():
             print(f"  seed {seed}: {verdict:<12} hard-level falls {falls:3d}/{n}")
+    for name, results in ((RECIPE, recipe), (TWINS, twins)):
+        print(f"{name}, seeds {sorted(results)}: {pooled_falls(summary, name, sorted(results))}")
     print("recipe over seeds 0-5:", recipe_verdict({seed: v for seed, (v, _, _) in recipe.items()}))
     hard = {seed: falls for seed, (_, falls, _) in recipe.items() if seed in NEW_SEEDS}
     above = [seed for seed, falls in hard.items() if falls > WORST_TWIN]
