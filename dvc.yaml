@@ -76,6 +76,7 @@ stages:
       - pipeline/scene.py
       - pipeline/seeds.py
       - pipeline/teacher/__init__.py
+      - pipeline/teacher/algorithm.py
       - pipeline/teacher/checkpoints.py
       - pipeline/teacher/guard.py
       - pipeline/teacher/model_file.py
@@ -114,7 +115,6 @@ stages:
       - pipeline/env/command.py
       - pipeline/env/core.py
       - pipeline/env/curriculum.py
-      - pipeline/env/mirror.py
       - pipeline/env/noise.py
       - pipeline/env/observation_table.py
       - pipeline/env/observations.py
@@ -152,7 +152,6 @@ stages:
       - pipeline/teacher/policy.py
       - pipeline/teacher/ppo.py
       - pipeline/teacher/schedules.py
-      - pipeline/teacher/symmetry.py
       - pipeline/terrain/__init__.py
       - pipeline/terrain/generate.py
       - pipeline/terrain/heightfield.py
@@ -219,6 +218,7 @@ stages:
       - pipeline/student/spec.py
       - pipeline/student/train.py
       - pipeline/teacher/__init__.py
+      - pipeline/teacher/algorithm.py
       - pipeline/teacher/checkpoints.py
       - pipeline/teacher/guard.py
       - pipeline/teacher/model_file.py
@@ -264,7 +264,6 @@ stages:
       - pipeline/env/command.py
       - pipeline/env/core.py
       - pipeline/env/curriculum.py
-      - pipeline/env/mirror.py
       - pipeline/env/noise.py
       - pipeline/env/observation_table.py
       - pipeline/env/observations.py
@@ -308,7 +307,6 @@ stages:
       - pipeline/teacher/policy.py
       - pipeline/teacher/ppo.py
       - pipeline/teacher/schedules.py
-      - pipeline/teacher/symmetry.py
       - pipeline/terrain/__init__.py
       - pipeline/terrain/generate.py
       - pipeline/terrain/heightfield.py
@@ -377,6 +375,7 @@ stages:
       - pipeline/seeds.py
       - pipeline/sources.py
       - pipeline/teacher/__init__.py
+      - pipeline/teacher/algorithm.py
       - pipeline/teacher/checkpoints.py
       - pipeline/teacher/guard.py
       - pipeline/teacher/model_file.py
@@ -472,6 +471,7 @@ stages:
       - pipeline/scene.py
       - pipeline/seeds.py
       - pipeline/teacher/__init__.py
+      - pipeline/teacher/algorithm.py
       - pipeline/teacher/checkpoints.py
       - pipeline/teacher/guard.py
       - pipeline/teacher/model_file.py

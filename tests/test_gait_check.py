@@ -24,7 +24,8 @@ from pipeline.runs.gait_check import CONTACT_COLUMNS, GaitCheckOptions, level_ta
 from pipeline.runs.terrain import TerrainOutputs
 from pipeline.runs.terrain import run as build_terrains
 from pipeline.teacher.policy import TeacherPolicy
-from pipeline.teacher.ppo import AdaptivePPO, make_ppo, ppo_class
+from pipeline.teacher.algorithm import make_ppo, ppo_class
+from pipeline.teacher.ppo import AdaptivePPO
 from pipeline.teacher.symmetry import MirrorPPO, mirror_error
 from pipeline.teacher.train import OBSERVATION_CLIP, TeacherOutputs, train_teacher
 from pipeline.terrain.store import load_terrains

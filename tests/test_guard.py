@@ -48,7 +48,7 @@ def test_ppo_update_names_an_invalid_action_distribution(tiny_terrain: Path):
     """A policy whose weights went non-finite stops with a TrainingDivergedError, not torch's ValueError."""
     from pipeline.env.vec_env import Go2VecEnv
     from pipeline.params import validate_params
-    from pipeline.teacher.ppo import make_ppo
+    from pipeline.teacher.algorithm import make_ppo
     from pipeline.terrain.store import load_terrains
     from tests.test_teacher import TINY_TEACHER
 

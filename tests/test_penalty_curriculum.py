@@ -30,7 +30,7 @@ def test_bad_settings_are_refused_by_name(arguments, message):
 def test_training_scales_only_the_penalties_and_continues_across_learn_calls(tiny_terrain: Path):  # noqa: F811
     from pipeline.env.vec_env import Go2VecEnv
     from pipeline.params import validate_params
-    from pipeline.teacher.ppo import make_ppo
+    from pipeline.teacher.algorithm import make_ppo
     from pipeline.terrain.store import load_terrains
 
     params = validate_params(TINY_TEACHER)

@@ -252,7 +252,8 @@ def test_nan_in_observations_stops_with_the_element_named(tiny_terrain: Path, tm
 
 def test_a_loaded_adaptive_ppo_keeps_adapting(tiny_terrain: Path, tmp_path: Path):
     from pipeline.env.vec_env import Go2VecEnv
-    from pipeline.teacher.ppo import AdaptivePPO, make_ppo
+    from pipeline.teacher.algorithm import make_ppo
+    from pipeline.teacher.ppo import AdaptivePPO
     from pipeline.terrain.store import load_terrains
 
     params = validate_params({**TINY_TEACHER, "teacher": {**TINY_TEACHER["teacher"], "ppo": {

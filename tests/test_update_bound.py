@@ -14,7 +14,7 @@ def test_forward_macs_count_every_linear_layer():
 def test_the_bare_gradient_steps_change_a_fresh_copy_and_not_the_model(tiny_params_file):
     from pipeline.env.vec_env import Go2VecEnv
     from pipeline.params import load_params
-    from pipeline.teacher.ppo import make_ppo
+    from pipeline.teacher.algorithm import make_ppo
     from pipeline.terrain.store import generate_terrain_set
 
     params = load_params(tiny_params_file)

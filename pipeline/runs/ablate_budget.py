@@ -92,7 +92,7 @@ def probe_seed(raw_params: dict, seed: int, raw_settings: dict, terrain: dict[st
     from pipeline.env.vec_env import Go2VecEnv
     from pipeline.teacher.penalty_curriculum import PenaltyCurriculum
     from pipeline.teacher.policy import TeacherPolicy
-    from pipeline.teacher.ppo import make_ppo
+    from pipeline.teacher.algorithm import make_ppo
     from pipeline.teacher.train import OBSERVATION_CLIP, teacher_env_params
     from pipeline.teacher.variants import variant_params
 

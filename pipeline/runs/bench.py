@@ -22,7 +22,7 @@ from pipeline.env.vec_env import Go2VecEnv
 from pipeline.files import atomic_write_text
 from pipeline.params import LEVEL_NAMES, Params
 from pipeline.seeds import seed_for
-from pipeline.teacher.ppo import make_ppo
+from pipeline.teacher.algorithm import make_ppo
 from pipeline.runs.update_bound import format_bound, update_bound
 from pipeline.terrain.store import TerrainSet, generate_terrain_set
 

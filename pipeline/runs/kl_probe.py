@@ -26,7 +26,7 @@ from pipeline.params.base import StrictModel
 from pipeline.reporting.tables import markdown_table
 from pipeline.runs.ppo_steps import fresh_policy, gradient_step, step_settings
 from pipeline.seeds import seed_for
-from pipeline.teacher.ppo import make_ppo
+from pipeline.teacher.algorithm import make_ppo
 from pipeline.teacher.schedules import gaussian_kl
 from pipeline.teacher.train import OBSERVATION_CLIP
 from pipeline.terrain.store import TerrainSet, generate_terrain_set

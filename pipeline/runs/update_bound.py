@@ -21,7 +21,7 @@ from pipeline.env.vec_env import Go2VecEnv
 from pipeline.params import Params
 from pipeline.runs.ppo_steps import fresh_policy, gradient_step, step_settings
 from pipeline.seeds import seed_for
-from pipeline.teacher.ppo import make_ppo
+from pipeline.teacher.algorithm import make_ppo
 from pipeline.terrain.store import TerrainSet
 
 

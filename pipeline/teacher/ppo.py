@@ -1,4 +1,5 @@
-"""Stable-baselines3 PPO configured from `TeacherParams`, with the KL-adaptive learning rate built in.
+"""Stable-baselines3 PPO with the KL-adaptive learning rate built in (`pipeline.teacher.algorithm` builds it
+from `TeacherParams`).
 
 SB3 has no adaptive rule. `AdaptivePPO` owns it cleanly: a torch optimizer step pre-hook computes rsl_rl's
 Gaussian KL (`schedules.gaussian_kl`) between the rollout policy and the current policy on the minibatch about
@@ -12,15 +13,10 @@ import numpy as np
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.buffers import RolloutBuffer
-from stable_baselines3.common.vec_env import VecEnv
 
-from pipeline.params.teacher import PPOParams, TeacherParams, minibatch_problem
 from pipeline.teacher.guard import attach_update_guard
 from pipeline.teacher.monitor import TrainingDivergedError
-from pipeline.teacher.schedules import KLAdaptiveLR, fixed, gaussian_kl, linear
-
-ACTIVATIONS = {"elu": torch.nn.ELU, "tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}
-
+from pipeline.teacher.schedules import KLAdaptiveLR, gaussian_kl
 
 class IndexedRolloutBuffer(RolloutBuffer):
     """A rollout buffer that remembers which samples the last minibatch held."""
@@ -88,55 +84,3 @@ class AdaptivePPO(PPO):
         lr = self.kl_schedule.update(self.last_kl)
         for group in optimizer.param_groups:
             group["lr"] = lr
-
-
-def ppo_class(ppo: PPOParams) -> type[AdaptivePPO]:
-    """The PPO class that trains, and resumes, a teacher of `ppo`: `AdaptivePPO`, or `MirrorPPO` when the mirror
-    loss is weighted (a loaded `MirrorPPO` restores its weight from the file)."""
-    if ppo.mirror_weight == 0.0:
-        return AdaptivePPO
-    from pipeline.teacher.symmetry import MirrorPPO  # it subclasses AdaptivePPO, so it imports this module
-
-    return MirrorPPO
-
-
-def make_ppo(env: VecEnv, params: TeacherParams, seed: int, verbose: int = 0) -> AdaptivePPO:
-    """PPO on `env` with the teacher's hyperparameters, networks, learning-rate schedule and mirror loss."""
-    ppo = params.ppo
-    problem = minibatch_problem(env.num_envs, "the number of robots", ppo)
-    if problem:
-        raise ValueError(problem)
-    rollout = env.num_envs * ppo.n_steps
-    kl_schedule = None
-    if ppo.schedule == "fixed":
-        learning_rate = fixed(ppo.learning_rate)
-    elif ppo.schedule == "linear":
-        learning_rate = linear(ppo.learning_rate)
-    else:  # adaptive: the schedule object reports its current rate to SB3 and adjusts it per minibatch
-        learning_rate = kl_schedule = KLAdaptiveLR(ppo.learning_rate, ppo.target_kl)
-    mirror = {"mirror_weight": ppo.mirror_weight} if ppo.mirror_weight else {}
-    return ppo_class(ppo)(
-        "MlpPolicy",
-        env,
-        kl_schedule=kl_schedule,
-        **mirror,
-        learning_rate=learning_rate,
-        n_steps=ppo.n_steps,
-        batch_size=rollout // ppo.num_minibatches,
-        n_epochs=ppo.n_epochs,
-        gamma=ppo.gamma,
-        gae_lambda=ppo.gae_lambda,
-        clip_range=ppo.clip_range,
-        ent_coef=ppo.ent_coef,
-        vf_coef=ppo.vf_coef,
-        max_grad_norm=ppo.max_grad_norm,
-        rollout_buffer_class=IndexedRolloutBuffer,
-        policy_kwargs={
-            "net_arch": {"pi": list(params.policy.actor_hidden), "vf": list(params.policy.critic_hidden)},
-            "activation_fn": ACTIVATIONS[params.policy.activation],
-            "log_std_init": ppo.initial_log_std,
-        },
-        seed=seed,
-        device="cpu",
-        verbose=verbose,
-    )

@@ -16,7 +16,7 @@ finiteness check, so it checks its own loss.
 Observations in the buffer are normalized (`VecNormalize`). The reflection acts on the raw observation, so
 the hook undoes the normalization with the normalizer's current statistics, mirrors, and normalizes again
 (clipped as VecNormalize clips). The teacher trains with this class when `teacher.ppo.mirror_weight` > 0
-(`pipeline.teacher.ppo.ppo_class`).
+(`pipeline.teacher.algorithm.ppo_class`).
 """
 
 import numpy as np

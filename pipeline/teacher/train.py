@@ -19,7 +19,8 @@ from pipeline.seeds import seed_for
 from pipeline.teacher.checkpoints import MANIFEST_FILE, MODEL_FILE, NORMALIZER_FILE, Checkpoint, CheckpointStore
 from pipeline.teacher.model_file import make_reproducible
 from pipeline.teacher.monitor import TrainingMonitor
-from pipeline.teacher.ppo import AdaptivePPO, make_ppo, ppo_class
+from pipeline.teacher.algorithm import make_ppo, ppo_class
+from pipeline.teacher.ppo import AdaptivePPO
 from pipeline.terrain.store import load_terrains
 
 OBSERVATION_CLIP = 10.0
