@@ -43,11 +43,12 @@ def pooled_falls(summary, recipe: str, seeds: list[int]) -> str:
     pooled interval would hide)."""
     parts = []
     for level in summary.LEVELS:
-        per_seed = [sum(r["falls"] for r in summary.level_rows(summary.ROOT / f"{recipe}_seed{seed}")
-                        if r["level"] == level) for seed in seeds]
-        n = 2 * 64 * len(seeds)
+        rows = [[r for r in summary.level_rows(summary.ROOT / f"{recipe}_seed{seed}") if r["level"] == level]
+                for seed in seeds]
+        per_seed = [sum(r["falls"] for r in seed_rows) for seed_rows in rows]
+        n = sum(r["n"] for seed_rows in rows for r in seed_rows)
         parts.append(f"{level} {sum(per_seed)}/{n} ({100 * sum(per_seed) / n:.1f} %, per seed {min(per_seed)}-"
-                     f"{max(per_seed)} of 128)")
+                     f"{max(per_seed)} of {n // len(seeds)})")
     return "; ".join(parts)
 
 
@@ -88,6 +89,7 @@ def main() -> None:
     above = [seed for seed, falls in hard.items() if falls > WORST_TWIN]
     print(f"new seeds above {WORST_TWIN}/256 hard-level falls: {above or 'none'} of {sorted(hard)} -> "
           f"{loss_reading(hard)}")
+
 
 if __name__ == "__main__":
     main()
