@@ -54,9 +54,9 @@ def training_levels(folder: Path) -> str:
 
 def teacher_seeds(recipes: tuple[str, ...]) -> list[int]:
     """The teacher seeds that have a folder for at least one of `recipes`, in order."""
-    found = {int(folder.name.rsplit("_seed", 1)[1]) for recipe in recipes for folder in ROOT.glob(f"{recipe}_seed*")
-             if folder.name.rsplit("_seed", 1)[1].isdigit()}
-    return sorted(found)
+    suffixes = {folder.name.removeprefix(f"{recipe}_seed")
+                for recipe in recipes for folder in ROOT.glob(f"{recipe}_seed*")}
+    return sorted(int(suffix) for suffix in suffixes if suffix.isdigit())
 
 
 def main(recipes: tuple[str, ...]) -> None:

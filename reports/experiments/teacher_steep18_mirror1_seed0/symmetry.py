@@ -1,7 +1,8 @@
-"""Gait and symmetry of teachers on the evaluation terrains (data/terrain, root params.yaml, evaluation seed 30000,
-64 episodes per level): each foot's contact fraction and their spread (max - min; the issue's bar is 0.05), the
-diagonal pairs' in-step shares (1 in a trot), the policy's mirror error (RMS of a(o) - M_a a(M_o o) over the
-observations met, executed actions in [-1, 1]) and the mean sideways offset from the centre line (m).
+"""Gait and symmetry of teachers on the evaluation terrains (data/terrain, root params.yaml: its evaluation
+seed 30000 and 64 episodes per level): each foot's contact fraction and their spread (max - min; the issue's
+bar is 0.05), the diagonal pairs' in-step shares (1 in a trot), the policy's mirror error (RMS of
+a(o) - M_a a(M_o o) over the observations met, executed actions in [-1, 1]) and the mean sideways offset from
+the centre line (m).
 
 Run from the repository root:
 `python reports/experiments/teacher_steep18_mirror1_seed0/symmetry.py OUT.json NAME=TEACHER_DIR [NAME=TEACHER_DIR ...]`
@@ -20,18 +21,17 @@ from pipeline.params import load_params
 from pipeline.runs.gait_check import CONTACT_COLUMNS, GaitCheckOptions, evaluate_policy, level_table
 from pipeline.terrain.store import load_terrains
 
-SEED = 30000
-EPISODES = 64
 OPTIONS = GaitCheckOptions()
 BAR = OPTIONS.max_contact_spread
 
 
 def main(out: Path, teachers: dict[str, Path]) -> None:
     params = load_params(Path("params.yaml"))
+    seed, episodes = params.evaluate.seed, params.evaluate.episodes
     terrains = load_terrains(Path("data/terrain"), "eval")
-    record = {"eval_seed": SEED, "episodes": EPISODES, "teachers": {}}
+    record = {"eval_seed": seed, "episodes": episodes, "teachers": {}}
     for name, folder in teachers.items():
-        rows, symmetry = evaluate_policy(name, folder, params, terrains, (SEED,), EPISODES)
+        rows, symmetry = evaluate_policy(name, folder, params, terrains, (seed,), episodes)
         table = level_table(pd.DataFrame(rows), OPTIONS)
         levels = {row.level: {"contact_fraction": [float(getattr(row, column)) for column in CONTACT_COLUMNS],
                               "spread": row.contact_spread, "falls": row.falls, "velocity": row.forward_velocity}
@@ -43,7 +43,7 @@ def main(out: Path, teachers: dict[str, Path]) -> None:
               f"gait even (all spreads <= {BAR}): {'yes' if even else 'no'}")
         for level, summary in levels.items():
             feet = " ".join(f"{value:.3f}" for value in summary["contact_fraction"])
-            print(f"  {level:<14} contact {feet}  spread {summary['spread']:.3f}  falls {summary['falls']}/{EPISODES}"
+            print(f"  {level:<14} contact {feet}  spread {summary['spread']:.3f}  falls {summary['falls']}/{episodes}"
                   f"  v {summary['velocity']:.2f} m/s")
     atomic_write_text(out, json.dumps(record, indent=2) + "\n")
 

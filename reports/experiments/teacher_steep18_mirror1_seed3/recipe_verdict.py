@@ -25,30 +25,31 @@ def load_summary():
     return module
 
 
-def seed_results(summary, recipe: str) -> dict[int, tuple[str, int, int]]:
-    """Per teacher seed with both evaluations: (verdict, hard-level falls, episodes)."""
+def seed_rows(summary, recipe: str) -> dict[int, list[dict]]:
+    """Per teacher seed with both evaluations, its rows of `summary.level_rows` (each table read once)."""
+    return {seed: summary.level_rows(summary.ROOT / f"{recipe}_seed{seed}") for seed in summary.teacher_seeds((recipe,))
+            if (summary.ROOT / f"{recipe}_seed{seed}" / "eval31000" / "episodes.csv").exists()}
+
+
+def seed_results(summary, rows_by_seed: dict[int, list[dict]]) -> dict[int, tuple[str, int, int]]:
+    """Per teacher seed: (verdict, hard-level falls, episodes)."""
     results = {}
-    for seed in summary.teacher_seeds((recipe,)):
-        folder = summary.ROOT / f"{recipe}_seed{seed}"
-        if not (folder / "eval31000" / "episodes.csv").exists():
-            continue
-        rows = summary.level_rows(folder)
+    for seed, rows in rows_by_seed.items():
         hard = [r for r in rows if r["level"] in ("steep_slopes", "hills_rough")]
         results[seed] = (summary.verdict(rows), sum(r["falls"] for r in hard), sum(r["n"] for r in hard))
     return results
 
 
-def pooled_falls(summary, recipe: str, seeds: list[int]) -> str:
-    """Falls per level over `seeds` and both evaluation seeds, with the per-seed range (the seeds' spread, which a
-    pooled interval would hide)."""
+def pooled_falls(summary, rows_by_seed: dict[int, list[dict]]) -> str:
+    """Falls per level over the seeds and both evaluation seeds, with the per-seed range (the seeds' spread, which
+    a pooled interval would hide)."""
     parts = []
     for level in summary.LEVELS:
-        rows = [[r for r in summary.level_rows(summary.ROOT / f"{recipe}_seed{seed}") if r["level"] == level]
-                for seed in seeds]
-        per_seed = [sum(r["falls"] for r in seed_rows) for seed_rows in rows]
-        n = sum(r["n"] for seed_rows in rows for r in seed_rows)
+        rows = [[r for r in seed_rows if r["level"] == level] for seed_rows in rows_by_seed.values()]
+        per_seed = [sum(r["falls"] for r in level_rows) for level_rows in rows]
+        n = sum(r["n"] for level_rows in rows for r in level_rows)
         parts.append(f"{level} {sum(per_seed)}/{n} ({100 * sum(per_seed) / n:.1f} %, per seed {min(per_seed)}-"
-                     f"{max(per_seed)} of {n // len(seeds)})")
+                     f"{max(per_seed)} of {n // len(rows)})")
     return "; ".join(parts)
 
 
@@ -63,10 +64,15 @@ def recipe_verdict(verdicts: dict[int, str]) -> str:
     return "not decided" + (f" (seed {', '.join(missing)} without a verdict: cannot be adopted)" if missing else "")
 
 
+def seeds_above(hard_falls: dict[int, int]) -> list[int]:
+    """The new seeds whose hard-level falls exceed the worst twin's."""
+    return [seed for seed in NEW_SEEDS if seed in hard_falls and hard_falls[seed] > WORST_TWIN]
+
+
 def loss_reading(hard_falls: dict[int, int]) -> str:
     """Cost of the loss (>= 2 new seeds above the worst twin) or seed spread (<= 1), counting a new seed without
     a verdict as above when that could change the reading."""
-    above = sum(hard_falls[seed] > WORST_TWIN for seed in NEW_SEEDS if seed in hard_falls)
+    above = len(seeds_above(hard_falls))
     missing = sum(seed not in hard_falls for seed in NEW_SEEDS)
     if above >= 2:
         return "a cost of the loss"
@@ -77,19 +83,19 @@ def loss_reading(hard_falls: dict[int, int]) -> str:
 
 def main() -> None:
     summary = load_summary()
-    recipe, twins = seed_results(summary, RECIPE), seed_results(summary, TWINS)
-    for name, results in ((RECIPE, recipe), (TWINS, twins)):
+    rows = {name: seed_rows(summary, name) for name in (RECIPE, TWINS)}
+    results = {name: seed_results(summary, rows[name]) for name in rows}
+    for name in rows:
         print(name)
-        for seed, (verdict, falls, n) in results.items():
+        for seed, (verdict, falls, n) in results[name].items():
             print(f"  seed {seed}: {verdict:<12} hard-level falls {falls:3d}/{n}")
-    for name, results in ((RECIPE, recipe), (TWINS, twins)):
-        print(f"{name}, seeds {sorted(results)}: {pooled_falls(summary, name, sorted(results))}")
+    for name in rows:
+        print(f"{name}, seeds {sorted(rows[name])}: {pooled_falls(summary, rows[name])}")
+    recipe = results[RECIPE]
     print("recipe over seeds 0-5:", recipe_verdict({seed: v for seed, (v, _, _) in recipe.items()}))
     hard = {seed: falls for seed, (_, falls, _) in recipe.items() if seed in NEW_SEEDS}
-    above = [seed for seed, falls in hard.items() if falls > WORST_TWIN]
-    print(f"new seeds above {WORST_TWIN}/256 hard-level falls: {above or 'none'} of {sorted(hard)} -> "
+    print(f"new seeds above {WORST_TWIN}/256 hard-level falls: {seeds_above(hard) or 'none'} of {sorted(hard)} -> "
           f"{loss_reading(hard)}")
-
 
 if __name__ == "__main__":
     main()
