@@ -271,6 +271,16 @@ def test_variant_params_replace_schedule_entropy_seed_and_budget():
     assert fixed.teacher.ppo.learning_rate == 3e-4
 
 
+def test_variant_params_keep_the_ablations_robot_count_whatever_the_teacher_trains_with():
+    params = validate_params({"teacher": {"num_envs": 256}})
+    assert variant_params(params, "fixed", 0.0, 0).teacher.num_envs == 64  # ablate.num_envs default
+    assert params.teacher.num_envs == 256  # the teacher's own count is left as it was
+    teachers = validate_params({"teacher": {"num_envs": 256}, "ablate": {"num_envs": None}})
+    assert variant_params(teachers, "fixed", 0.0, 0).teacher.num_envs == 256
+    with pytest.raises(ValueError, match="ablate.num_envs"):
+        validate_params({"ablate": {"num_envs": 0}})
+
+
 def test_variant_params_lay_the_ablation_reward_weights_over_the_teachers():
     params = validate_params({"env": {"reward": {"weights": {"forward_velocity": 0.4, "alive": 0.25}}},
                               "ablate": {"reward_weights": {"forward_velocity": 1.0}}})

@@ -76,6 +76,11 @@ class AblateParams(StrictModel):
     """Training seeds of every variant."""
     total_timesteps: int = Field(1_000_000, ge=1)
     """Environment steps per variant (reduced from the teacher's budget)."""
+    num_envs: int | None = Field(64, ge=1, le=4096)
+    """Robots per variant (null: the teacher's, `teacher.num_envs` or `env.num_envs`). At a fixed step budget the
+    robot count sets the number of PPO updates (1 M steps: 488 updates with 64 robots, 122 with 256), so the
+    ablation keeps the 64 robots its budget was measured at (`reports/experiments/ablation_budget_lr3e-4/`)
+    whatever the teacher trains with."""
     eval_episodes: int = Field(8, ge=1)
     """Episodes per level when each variant is evaluated."""
     eval_seed: int = Field(40_000, ge=0)

@@ -2,9 +2,9 @@
 
 A variant is the default teacher with its learning rate schedule, entropy coefficient and seed replaced, its
 (initial) learning rate set to `ablate.learning_rate` (both schedules start from the same rate),
-`ablate.total_timesteps` steps and the reward weights `ablate.reward_weights` laid over the teacher's. Its
-summary carries what the report compares: peak and final return (means over `SMOOTHING` PPO iterations, so
-one lucky batch does not count as a peak) and the value loss at the end.
+`ablate.total_timesteps` steps with `ablate.num_envs` robots and the reward weights `ablate.reward_weights`
+laid over the teacher's. Its summary carries what the report compares: peak and final return (means over
+`SMOOTHING` PPO iterations, so one lucky batch does not count as a peak) and the value loss at the end.
 """
 
 import hashlib
@@ -47,12 +47,14 @@ def variant_grid(params: Params) -> list[tuple[str, float, int]]:
 
 
 def variant_params(params: Params, schedule: str, ent_coef: float, seed: int) -> Params:
-    """`params` with the variant's teacher settings, its reward weights (`ablate.reward_weights` over
-    `env.reward.weights`) and its simulation threads, `ablate.cpus_per_variant` (validated like any params
-    file)."""
+    """`params` with the variant's teacher settings, its robots (`ablate.num_envs`), its reward weights
+    (`ablate.reward_weights` over `env.reward.weights`) and its simulation threads, `ablate.cpus_per_variant`
+    (validated like any params file)."""
     raw = params.model_dump(mode="json")
     raw["teacher"]["ppo"].update(schedule=schedule, ent_coef=ent_coef, learning_rate=params.ablate.learning_rate)
     raw["teacher"].update(seed=seed, total_timesteps=params.ablate.total_timesteps)
+    if params.ablate.num_envs is not None:
+        raw["teacher"]["num_envs"] = params.ablate.num_envs
     raw["env"]["num_threads"] = params.ablate.cpus_per_variant
     raw["env"]["reward"]["weights"] = {**raw["env"]["reward"]["weights"], **params.ablate.reward_weights}
     return validate_params(raw, f"ablation variant {variant_name(schedule, ent_coef, seed)}")
