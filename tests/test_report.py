@@ -120,6 +120,17 @@ def stage_outputs(tmp_path: Path) -> tuple[ReportInputs, ReportOutputs]:
                                  reports / "timing" / "summary.md", reports / "headline.json")
 
 
+def test_report_names_the_teachers_robots_mirror_loss_and_training_levels(stage_outputs):
+    inputs, outputs = stage_outputs
+    plain = build_report(validate_params({}), inputs, outputs).read_text()
+    assert "steps, 64 robots, schedule" in plain and "mirror" not in plain and "train_levels" not in plain
+    recipe = validate_params({"teacher": {"num_envs": 256, "ppo": {"mirror_weight": 1.0}},
+                              "terrain": {"train_levels": {"steep_slopes": {"slope_deg_min": 9, "slope_deg_max": 18}}}})
+    readme = build_report(recipe, inputs, outputs).read_text()
+    assert "steps, 256 robots, schedule" in readme and "mirror-symmetry loss weight 1, seed 0" in readme
+    assert "trained on its own levels, steep_slopes 9-18 degrees (`terrain.train_levels`" in readme
+
+
 def test_report_renders_tables_figures_and_verdicts(stage_outputs):
     inputs, outputs = stage_outputs
     readme = build_report(validate_params({}), inputs, outputs).read_text()

@@ -86,8 +86,10 @@ def _what_was_run(params: Params, teacher_metrics, rollouts, student_metrics, ev
              f"- Environment: {env.num_envs} robots, {env.termination.episode_length_s:g} s episodes, control at "
              f"{1 / env.control_dt:.0f} Hz, action mode `{env.action.mode}`, reward set `{env.reward.set}`"
              + (f" with weights {extra}" if extra else "") + ".",
-             f"- Teacher: PPO, {teacher_metrics['timesteps']:,} steps, schedule `{teacher.ppo.schedule}`, learning "
-             f"rate {teacher.ppo.learning_rate:g}, c2 = {teacher.ppo.ent_coef:g}, seed {teacher.seed}.",
+             f"- Teacher: PPO, {teacher_metrics['timesteps']:,} steps, {teacher.num_envs or env.num_envs} robots, "
+             f"schedule `{teacher.ppo.schedule}`, learning rate {teacher.ppo.learning_rate:g}, c2 = "
+             f"{teacher.ppo.ent_coef:g}" + _mirror_loss(teacher.ppo.mirror_weight) + f", seed {teacher.seed}"
+             + _training_levels(params) + ".",
              f"- Rollouts: {rollouts['samples']:,} teacher samples.",
              f"- Student: {student.encoder.upper()} encoder over {student.history_steps} steps of "
              f"{'joint encoders, previous actions and IMU' if student.imu else 'joint encoders and previous actions'}, "
@@ -101,6 +103,19 @@ def _what_was_run(params: Params, teacher_metrics, rollouts, student_metrics, ev
              "apart, so that this page is the same bytes on every rebuild).", "",
              "Versions:", "", markdown_table(["package", "version"], _versions())]
     return "\n".join(lines)
+
+
+def _mirror_loss(weight: float) -> str:
+    return f", mirror-symmetry loss weight {weight:g}" if weight > 0 else ""
+
+
+def _training_levels(params: Params) -> str:
+    """The training terrain's levels that differ from the evaluation's (`terrain.train_levels`), as a clause."""
+    given = params.terrain.train_levels.given()
+    if not given:
+        return ""
+    slopes = [f"{name} {level.slope_deg_min:g}-{level.slope_deg_max:g} degrees" for name, level in given.items()]
+    return f"; trained on its own levels, {', '.join(slopes)} (`terrain.train_levels`; evaluated on `terrain.levels`)"
 
 
 def _terrain_section(previews: Path, base: Path) -> str:
