@@ -128,7 +128,7 @@ def test_report_names_the_teachers_robots_mirror_loss_and_training_levels(stage_
                               "terrain": {"train_levels": {"steep_slopes": {"slope_deg_min": 9, "slope_deg_max": 18}}}})
     readme = build_report(recipe, inputs, outputs).read_text()
     assert "steps, 256 robots, schedule" in readme and "mirror-symmetry loss weight 1, seed 0" in readme
-    assert "trained on its own levels, steep_slopes 9-18 degrees (`terrain.train_levels`" in readme
+    assert "- Training terrains (teacher, rollouts, student): their own steep_slopes 9-18 degrees" in readme
 
 
 def test_report_renders_tables_figures_and_verdicts(stage_outputs):

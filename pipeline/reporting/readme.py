@@ -88,8 +88,8 @@ def _what_was_run(params: Params, teacher_metrics, rollouts, student_metrics, ev
              + (f" with weights {extra}" if extra else "") + ".",
              f"- Teacher: PPO, {teacher_metrics['timesteps']:,} steps, {teacher.num_envs or env.num_envs} robots, "
              f"schedule `{teacher.ppo.schedule}`, learning rate {teacher.ppo.learning_rate:g}, c2 = "
-             f"{teacher.ppo.ent_coef:g}" + _mirror_loss(teacher.ppo.mirror_weight) + f", seed {teacher.seed}"
-             + _training_levels(params) + ".",
+             f"{teacher.ppo.ent_coef:g}" + _mirror_loss(teacher.ppo.mirror_weight) + f", seed {teacher.seed}.",
+             *_training_levels(params),
              f"- Rollouts: {rollouts['samples']:,} teacher samples.",
              f"- Student: {student.encoder.upper()} encoder over {student.history_steps} steps of "
              f"{'joint encoders, previous actions and IMU' if student.imu else 'joint encoders and previous actions'}, "
@@ -109,13 +109,15 @@ def _mirror_loss(weight: float) -> str:
     return f", mirror-symmetry loss weight {weight:g}" if weight > 0 else ""
 
 
-def _training_levels(params: Params) -> str:
-    """The training terrain's levels that differ from the evaluation's (`terrain.train_levels`), as a clause."""
+def _training_levels(params: Params) -> list[str]:
+    """A line on the training terrains' levels that differ from the evaluation terrains' (`terrain.train_levels`);
+    none where they do not differ."""
     given = params.terrain.train_levels.given()
     if not given:
-        return ""
+        return []
     slopes = [f"{name} {level.slope_deg_min:g}-{level.slope_deg_max:g} degrees" for name, level in given.items()]
-    return f"; trained on its own levels, {', '.join(slopes)} (`terrain.train_levels`; evaluated on `terrain.levels`)"
+    return [f"- Training terrains (teacher, rollouts, student): their own {', '.join(slopes)} "
+            f"(`terrain.train_levels`); the evaluation terrains keep `terrain.levels`."]
 
 
 def _terrain_section(previews: Path, base: Path) -> str:
