@@ -131,6 +131,21 @@ def test_report_names_the_teachers_robots_mirror_loss_and_training_levels(stage_
     assert "- Training terrains (teacher, rollouts, student): their own steep_slopes 9-18 degrees" in readme
 
 
+def test_report_warns_when_the_ablation_was_trained_from_other_settings(stage_outputs):
+    inputs, outputs = stage_outputs
+    params = validate_params({})
+    variant = variant_params(params, "fixed", 0.0, 0)
+    record = {"params": {"env": variant.env.model_dump(mode="json"), "teacher": variant.teacher.model_dump(mode="json")}}
+    (inputs.ablation / variant_name("fixed", 0.0, 0) / "config.json").write_text(json.dumps(record))
+    assert "out of date" not in build_report(params, inputs, outputs).read_text()
+    changed = validate_params({"teacher": {"ppo": {"mirror_weight": 1.0}}, "env": {"num_threads": 1}})
+    readme = build_report(changed, inputs, outputs).read_text()
+    assert "## The ablation is out of date" in readme
+    assert "**1 of 8 ablation runs were trained from other settings" in readme
+    assert "`teacher.ppo.mirror_weight`" in readme
+    assert "env.num_threads" not in readme  # a variant's threads are the ablation's own (cpus_per_variant)
+
+
 def test_report_renders_tables_figures_and_verdicts(stage_outputs):
     inputs, outputs = stage_outputs
     readme = build_report(validate_params({}), inputs, outputs).read_text()

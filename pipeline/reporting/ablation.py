@@ -5,9 +5,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from pipeline.params import LEVEL_NAMES
+from pipeline.params import LEVEL_NAMES, Params
 from pipeline.reporting.inputs import read_json
-from pipeline.teacher.variants import GRID_FILE, SUMMARY_FILE, variant_name, variant_stage
+from pipeline.teacher.variants import CONFIG_FILE, GRID_FILE, SUMMARY_FILE, variant_name, variant_params, variant_stage
 from pipeline.teacher.train import read_log
 from pipeline.errors import PipelineError
 
@@ -97,6 +97,32 @@ def load_runs(folder: Path, expected: list[tuple[str, float, int]] | None = None
             raise AblationError(f"{variant / SUMMARY_FILE}: holds the summary of variant {rows[-1]['variant']!r}, "
                                 f"not of {variant.name!r} (a copied folder?); {rerun}")
     return pd.DataFrame(rows)
+
+
+def changed_settings(runs: pd.DataFrame, params: Params) -> dict[str, list[str]]:
+    """The variants trained from other `env` or `teacher` settings than `params` gives them now, each with the
+    dotted keys that differ (its config record against `variant_params`). A variant without a config record
+    (an ablation written before records existed) is not listed."""
+    changed = {}
+    for row in runs.itertuples():
+        path = Path(row.folder) / CONFIG_FILE
+        if not path.exists():
+            continue
+        recorded = read_json(path, ("params",), AblationError, "rerun `dvc repro ablate`", "rerun `dvc repro ablate`")
+        now = variant_params(params, row.schedule, row.ent_coef, row.seed)
+        keys = [key for section in ("env", "teacher")
+                for key in _differing_keys(recorded["params"].get(section), getattr(now, section).model_dump(mode="json"),
+                                           section)]
+        if keys:
+            changed[row.variant] = keys
+    return changed
+
+
+def _differing_keys(recorded, now, prefix: str) -> list[str]:
+    if isinstance(recorded, dict) and isinstance(now, dict):
+        return [key for name in sorted(set(recorded) | set(now))
+                for key in _differing_keys(recorded.get(name), now.get(name), f"{prefix}.{name}")]
+    return [] if recorded == now else [prefix]
 
 
 def summarize_runs(runs: pd.DataFrame) -> pd.DataFrame:

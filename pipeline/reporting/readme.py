@@ -5,7 +5,7 @@ by hand.
 """
 
 import platform
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
 
@@ -39,6 +39,9 @@ class ReportData:
     terrain_previews: Path
     figures: dict[str, str]
     """Figure name -> link relative to the README."""
+    changed_settings: dict[str, list[str]] = field(default_factory=dict)
+    """Ablation variants trained from other settings than the params give them now -> the keys that differ
+    (`pipeline.reporting.ablation.changed_settings`)."""
 
 
 def render_readme(data: ReportData, base: Path) -> str:
@@ -51,6 +54,7 @@ def render_readme(data: ReportData, base: Path) -> str:
         _teacher_section(data.teacher_metrics, link["teacher"]),
         _comparison_section(data.evaluation, link["comparison"]),
         _student_section(data.student_metrics, link["student"]),
+        *_stale_ablation(data.changed_settings, len(data.runs)),
         _ablation_section(params, data.summary, link["ablation_curves"], link["ablation_bars"]),
         _budget_section(params, data.runs),
         _adaptive_rate_section(params, data.runs, link["adaptive_rate"]),
@@ -196,6 +200,20 @@ def _student_section(student_metrics: dict, figure: str) -> str:
         f"PPO fine-tuning with the teacher's critic: {student_metrics['finetune_timesteps']:,} steps "
         "(`reports/student/finetune.csv`)" + _kept_candidate(student_metrics) + ".", "",
     ])
+
+
+def _stale_ablation(changed: dict[str, list[str]], runs: int) -> list[str]:
+    """A warning ahead of the ablation's sections when its variants were trained from other settings than
+    today's params give them (the `ablate` stage not rerun since); none when every record matches."""
+    if not changed:
+        return []
+    keys = sorted({key for variant_keys in changed.values() for key in variant_keys})
+    shown = ", ".join(f"`{key}`" for key in keys[:6]) + (f" and {len(keys) - 6} more" if len(keys) > 6 else "")
+    return ["\n".join([
+        "## The ablation is out of date", "",
+        f"**{len(changed)} of {runs} ablation runs were trained from other settings than `params.yaml` gives them "
+        f"now** (their config records differ in {shown}). The ablation sections and the claims below describe those "
+        "runs, not the current teacher settings; `dvc repro ablate` retrains them.", ""])]
 
 
 def _ablation_section(params: Params, summary: pd.DataFrame, curves: str, bars: str) -> str:

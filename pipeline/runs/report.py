@@ -83,7 +83,7 @@ def run(params: Params, inputs: ReportInputs, outputs: ReportOutputs) -> Path:
              for name, path in figure_paths.items()}
     verdicts = dict(zip(claims.CLAIM_NAMES, claims.all_verdicts(params, runs, evaluation, episodes), strict=True))
     data = ReportData(params, teacher_metrics, student_metrics, rollouts, evaluation, evaluation_run, runs, summary,
-                      list(verdicts.values()), inputs.terrain_previews, links)
+                      list(verdicts.values()), inputs.terrain_previews, links, ablation.changed_settings(runs, params))
     headline = headline_metrics(evaluation, {name: verdict.verdict for name, verdict in verdicts.items()})
     atomic_write_text(outputs.headline, json.dumps(headline, indent=2) + "\n")
     atomic_write_text(outputs.readme, render_readme(data, base))
