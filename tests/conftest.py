@@ -28,11 +28,12 @@ TINY_PARAMS = {
     "evaluate": {"seed": 30000, "episodes": 2, "recording_mesh_vertices": 400},
     "ablate": {
         "schedules": ["fixed", "adaptive"], "ent_coefs": [0.0, 0.01], "seeds": [0], "total_timesteps": 128,
-        "eval_episodes": 1, "eval_seed": 40_000,
+        "eval_episodes": 1, "eval_seed": 40_000, "num_envs": None,
     },
 }
 """Every stage in seconds: small terrains, 4 robots, 0.4 s episodes, 256 teacher steps, and a 2 x 2 x 1
-ablation grid of two PPO iterations (128 steps: the first episodes end in the second) per variant."""
+ablation grid of two PPO iterations (128 steps: the first episodes end in the second) per variant, on the
+teacher's 4 robots (`ablate.num_envs: None`; its default, 64, would make one iteration 1,024 steps)."""
 
 
 @pytest.fixture
