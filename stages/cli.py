@@ -27,6 +27,8 @@ COMMANDS = {
     "student-sweep": ("stages.student_sweep", "Train the student for several seeds as Ray tasks (a tool, not a stage)."),
     "student-bar": ("stages.student_bar",
                     "Judge the student bar for several students (seeds) on the evaluation levels (a tool, not a stage)."),
+    "blind-teacher": ("stages.blind_teacher",
+                      "Count the teacher's falls once its terrain fields read as level ground (a tool, not a stage)."),
     "record": ("stages.record", "Record one policy on one level as a Rerun file (a tool, not a stage)."),
     "falls": ("stages.falls", "Classify every fall of a policy on evaluation levels: trigger, motion, category (a tool, not a stage)."),
     "transfer-check": ("stages.transfer_check",

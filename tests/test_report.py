@@ -394,7 +394,7 @@ def test_report_names_a_short_or_damaged_episodes_table(stage_outputs):
     assert not outputs.readme.exists()  # nothing written on bad input
 
 
-def test_the_budget_section_counts_the_default_cells_seeds_that_walk():
+def test_the_budget_section_counts_the_seeds_that_walk_in_the_default_cell_and_every_cell():
     from pipeline.reporting.readme import _budget_section
 
     params = validate_params({"teacher": {"ppo": {"schedule": "fixed", "ent_coef": 0.01}}})
@@ -402,8 +402,11 @@ def test_the_budget_section_counts_the_default_cells_seeds_that_walk():
                          "seed": [1, 0, 0, 0], "flat_distance": [10.0, 19.6, 30.0, 30.0]})
     text = _budget_section(params, runs)
     assert "seed 0 19.6 m, seed 1 10.0 m. **1 of 2 seeds walk the 15 m**" in text and "mean over seeds 14.8 m" in text
-    empty = _budget_section(params, runs[runs.schedule == "adaptive"])
-    assert "no run of the default cell (fixed, c2 = 0.01)" in empty
+    assert "- fixed, c2 = 0: 1 of 1 seeds walk 15 m (mean 30.0 m, lowest 30.0 m)" in text
+    assert "- fixed, c2 = 0.01: 1 of 2 seeds walk 15 m (mean 14.8 m, lowest 10.0 m)" in text
+    without = _budget_section(params, runs[runs.schedule == "adaptive"])
+    assert "no run of the default cell (fixed, c2 = 0.01, the teacher's)" in without
+    assert "- adaptive, c2 = 0.01: 1 of 1 seeds walk 15 m (mean 30.0 m" in without and "- fixed" not in without
     assert "ablate.reward_weights" not in text  # the ablation's reward is the teacher's
 
 

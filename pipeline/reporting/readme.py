@@ -266,22 +266,29 @@ def _reward_change(params: Params) -> str:
 
 
 def _budget_section(params: Params, runs: pd.DataFrame) -> str:
-    """Whether the default cell (the teacher's schedule and entropy coefficient) walks on flat at the end of
-    the ablation's budget, seed by seed."""
+    """Whether the variants walk on flat at the end of the ablation's budget: the default cell (the teacher's
+    schedule and entropy coefficient) seed by seed where the grid has it, and every cell's count of seeds."""
     schedule, ent_coef = params.teacher.ppo.schedule, params.teacher.ppo.ent_coef
     cell = runs[(runs.schedule == schedule) & (runs.ent_coef == ent_coef)].sort_values("seed")
+    budget = (f"after {params.ablate.total_timesteps:,} steps from the rate {params.ablate.learning_rate:g}"
+              f"{_reward_change(params)}, mean distance on flat per 20-s episode ({params.ablate.eval_episodes} "
+              f"deterministic episodes per seed)")
     if cell.empty:
-        return _section("The step budget", f"The grid has no run of the default cell ({schedule}, c2 = "
-                                           f"{ent_coef:g}) to judge it by.")
-    reached = int((cell.flat_distance >= WALK_TARGET_M).sum())
-    seeds = ", ".join(f"seed {row.seed} {row.flat_distance:.1f} m" for row in cell.itertuples())
-    return _section(
-        "The step budget",
-        f"The default cell ({schedule}, c2 = {ent_coef:g}, the teacher's) after {params.ablate.total_timesteps:,} "
-        f"steps from the rate {params.ablate.learning_rate:g}{_reward_change(params)}, mean distance on flat per "
-        f"20-s episode ({params.ablate.eval_episodes} deterministic episodes per seed): {seeds}. "
-        f"**{reached} of {len(cell)} seeds walk the {WALK_TARGET_M:g} m** the budget is judged by (mean over seeds "
-        f"{cell.flat_distance.mean():.1f} m).")
+        opening = (f"The grid has no run of the default cell ({schedule}, c2 = {ent_coef:g}, the teacher's); "
+                   f"its cells {budget}:")
+    else:
+        reached = int((cell.flat_distance >= WALK_TARGET_M).sum())
+        seeds = ", ".join(f"seed {row.seed} {row.flat_distance:.1f} m" for row in cell.itertuples())
+        opening = (f"The default cell ({schedule}, c2 = {ent_coef:g}, the teacher's) {budget}: {seeds}. "
+                   f"**{reached} of {len(cell)} seeds walk the {WALK_TARGET_M:g} m** the budget is judged by (mean "
+                   f"over seeds {cell.flat_distance.mean():.1f} m). Every cell:")
+    lines = [opening, ""]
+    for (cell_schedule, cell_ent), group in runs.groupby(["schedule", "ent_coef"], sort=True):
+        walked = int((group.flat_distance >= WALK_TARGET_M).sum())
+        lines.append(f"- {cell_schedule}, c2 = {cell_ent:g}: {walked} of {len(group)} seeds walk "
+                     f"{WALK_TARGET_M:g} m (mean {group.flat_distance.mean():.1f} m, lowest "
+                     f"{group.flat_distance.min():.1f} m)")
+    return _section("The step budget", "\n".join(lines))
 
 
 def _section(title: str, text: str) -> str:
