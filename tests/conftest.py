@@ -42,3 +42,19 @@ def tiny_params_file(tmp_path: Path) -> Path:
     path = tmp_path / "params.yaml"
     path.write_text(yaml.safe_dump(TINY_PARAMS))
     return path
+
+
+@pytest.fixture(scope="session")
+def tiny_trained_teacher(tmp_path_factory) -> tuple[Path, Path]:
+    """(teacher folder, terrain folder) of a teacher trained on TINY_PARAMS, built once per test process."""
+    from pipeline.params import validate_params
+    from pipeline.runs.terrain import TerrainOutputs
+    from pipeline.runs.terrain import run as build_terrains
+    from pipeline.teacher.train import TeacherOutputs, train_teacher
+
+    folder = tmp_path_factory.mktemp("tiny_teacher")
+    params = validate_params(TINY_PARAMS)
+    build_terrains(params.terrain, TerrainOutputs(folder / "terrain", folder / "previews", folder / "t.rrd"))
+    train_teacher(params, folder / "terrain", TeacherOutputs(folder / "teacher", folder / "checkpoints",
+                                                             folder / "training.csv"), show_progress=False)
+    return folder / "teacher", folder / "terrain"

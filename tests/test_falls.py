@@ -15,12 +15,8 @@ from pipeline.evaluation.falls import (
     CATEGORIES, FALL_COLUMNS, FallSettings, catch_steps, categorize, classify_fall, edge_kind, event_rates, onset_index,
     pitch_roll_deg, ramp_profile_kink, slipping_steps, slope_along_heading_deg, sustained, triggers,
 )
-from pipeline.params import validate_params
 from pipeline.params.env import TerminationParams
 from pipeline.runs.falls import FallsOptions
-from pipeline.runs.terrain import TerrainOutputs
-from pipeline.runs.terrain import run as build_terrains
-from pipeline.teacher.train import TeacherOutputs, train_teacher
 from pipeline.terrain.heightfield import Heightfield
 from stages.cli import app
 from tests.conftest import TINY_PARAMS
@@ -220,18 +216,8 @@ def test_a_collapsing_robot_falls_and_its_fall_is_classified(terrains):  # noqa:
     assert all(np.isfinite(row[name]) for name in ("pitch_deg", "roll_deg", "slope_deg_under_base", "x_m"))
 
 
-@pytest.fixture(scope="module")
-def tiny_teacher(tmp_path_factory) -> tuple[Path, Path]:
-    folder = tmp_path_factory.mktemp("falls")
-    params = validate_params(TINY_PARAMS)
-    build_terrains(params.terrain, TerrainOutputs(folder / "terrain", folder / "previews", folder / "t.rrd"))
-    train_teacher(params, folder / "terrain", TeacherOutputs(folder / "teacher", folder / "checkpoints",
-                                                             folder / "training.csv"), show_progress=False)
-    return folder / "teacher", folder / "terrain"
-
-
-def test_the_command_writes_one_row_per_fall_with_the_documented_columns(tiny_teacher, tmp_path: Path):
-    teacher, terrain = tiny_teacher
+def test_the_command_writes_one_row_per_fall_with_the_documented_columns(tiny_trained_teacher, tmp_path: Path):
+    teacher, terrain = tiny_trained_teacher
     raw = {**TINY_PARAMS, "env": {**TINY_PARAMS["env"], "termination": {"episode_length_s": 2.0}}}
     params = tmp_path / "params.yaml"
     params.write_text(yaml.safe_dump(raw))

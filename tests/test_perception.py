@@ -15,12 +15,8 @@ from pipeline.env.observations import ObservationLayout
 from pipeline.env.vec_env import Go2VecEnv
 from pipeline.evaluation.episodes import pinned_env_params
 from pipeline.evaluation.perception import FOOT_FIELD, GRID_FIELD, PerceptionError, PerceptionFilter
-from pipeline.params import validate_params
 from pipeline.params.env import ObservationParams
 from pipeline.runs.blind_teacher import BlindTeacherOptions
-from pipeline.runs.terrain import TerrainOutputs
-from pipeline.runs.terrain import run as build_terrains
-from pipeline.teacher.train import TeacherOutputs, train_teacher
 from stages.cli import app
 from tests.conftest import TINY_PARAMS
 
@@ -87,18 +83,8 @@ def test_the_filter_refuses_observations_of_another_instant(terrains):  # noqa: 
         _filtered(env, stale, "flat")
 
 
-@pytest.fixture(scope="module")
-def tiny_teacher(tmp_path_factory) -> tuple[Path, Path]:
-    folder = tmp_path_factory.mktemp("blind")
-    params = validate_params(TINY_PARAMS)
-    build_terrains(params.terrain, TerrainOutputs(folder / "terrain", folder / "previews", folder / "t.rrd"))
-    train_teacher(params, folder / "terrain", TeacherOutputs(folder / "teacher", folder / "checkpoints",
-                                                             folder / "training.csv"), show_progress=False)
-    return folder / "teacher", folder / "terrain"
-
-
-def test_the_command_counts_falls_per_perception_seed_and_level(tiny_teacher, tmp_path: Path):
-    teacher, terrain = tiny_teacher
+def test_the_command_counts_falls_per_perception_seed_and_level(tiny_trained_teacher, tmp_path: Path):
+    teacher, terrain = tiny_trained_teacher
     raw = {**TINY_PARAMS, "env": {**TINY_PARAMS["env"], "termination": {"episode_length_s": 1.0}}}
     params = tmp_path / "params.yaml"
     params.write_text(yaml.safe_dump(raw))
