@@ -44,6 +44,14 @@ def tiny_params_file(tmp_path: Path) -> Path:
     return path
 
 
+def tiny_params_with_episodes(folder: Path, episode_length_s: float) -> Path:
+    """`folder/params.yaml`: TINY_PARAMS with episodes of `episode_length_s` (long enough for a tool to see falls)."""
+    path = folder / "params.yaml"
+    env = {**TINY_PARAMS["env"], "termination": {"episode_length_s": episode_length_s}}
+    path.write_text(yaml.safe_dump({**TINY_PARAMS, "env": env}))
+    return path
+
+
 @pytest.fixture(scope="session")
 def tiny_trained_teacher(tmp_path_factory) -> tuple[Path, Path]:
     """(teacher folder, terrain folder) of a teacher trained on TINY_PARAMS, built once per test process."""

@@ -19,7 +19,7 @@ from pipeline.params.env import TerminationParams
 from pipeline.runs.falls import FallsOptions
 from pipeline.terrain.heightfield import Heightfield
 from stages.cli import app
-from tests.conftest import TINY_PARAMS
+from tests.conftest import TINY_PARAMS, tiny_params_with_episodes
 
 DT = 0.02
 SETTINGS = FallSettings()
@@ -218,9 +218,7 @@ def test_a_collapsing_robot_falls_and_its_fall_is_classified(terrains):  # noqa:
 
 def test_the_command_writes_one_row_per_fall_with_the_documented_columns(tiny_trained_teacher, tmp_path: Path):
     teacher, terrain = tiny_trained_teacher
-    raw = {**TINY_PARAMS, "env": {**TINY_PARAMS["env"], "termination": {"episode_length_s": 2.0}}}
-    params = tmp_path / "params.yaml"
-    params.write_text(yaml.safe_dump(raw))
+    params = tiny_params_with_episodes(tmp_path, 2.0)
     out = tmp_path / "falls"
     result = CliRunner().invoke(app, ["falls", "--params", str(params), "--teacher", str(teacher), "--terrain",
                                       str(terrain), "--levels", "steep_slopes,hills_rough", "--episodes", "3",

@@ -6,7 +6,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-import yaml
 from pydantic import ValidationError
 from typer.testing import CliRunner
 
@@ -18,7 +17,7 @@ from pipeline.evaluation.perception import FOOT_FIELD, GRID_FIELD, PerceptionErr
 from pipeline.params.env import ObservationParams
 from pipeline.runs.blind_teacher import BlindTeacherOptions
 from stages.cli import app
-from tests.conftest import TINY_PARAMS
+from tests.conftest import tiny_params_with_episodes
 
 
 def _observations(terrains, level: str, steps: int = 5) -> tuple[Go2VecEnv, np.ndarray]:  # noqa: F811
@@ -85,9 +84,7 @@ def test_the_filter_refuses_observations_of_another_instant(terrains):  # noqa: 
 
 def test_the_command_counts_falls_per_perception_seed_and_level(tiny_trained_teacher, tmp_path: Path):
     teacher, terrain = tiny_trained_teacher
-    raw = {**TINY_PARAMS, "env": {**TINY_PARAMS["env"], "termination": {"episode_length_s": 1.0}}}
-    params = tmp_path / "params.yaml"
-    params.write_text(yaml.safe_dump(raw))
+    params = tiny_params_with_episodes(tmp_path, 1.0)
     out = tmp_path / "blind"
     command = ["blind-teacher", "--params", str(params), "--teacher", str(teacher), "--terrain", str(terrain),
                "--levels", "flat,hills_rough", "--episodes", "2", "--eval-seeds", "5,7", "--out", str(out)]

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import torch
-from pydantic import Field, field_validator
+from pydantic import Field, ValidationInfo, field_validator
 
 from pipeline.env.observations import ObservationLayout
 from pipeline.evaluation.episodes import run_episodes
@@ -24,7 +24,7 @@ from pipeline.params import LEVEL_NAMES, Params
 from pipeline.params.base import StrictModel
 from pipeline.reporting.stats import wilson_interval
 from pipeline.reporting.tables import markdown_table
-from pipeline.runs.tool_options import EvalSeeds
+from pipeline.runs.tool_options import EvalSeeds, distinct_names_problem
 from pipeline.teacher.policy import TeacherPolicy
 from pipeline.terrain.store import load_terrains
 
@@ -41,22 +41,14 @@ class BlindTeacherOptions(StrictModel):
     eval_seeds: EvalSeeds = None
     """Seeds of level index 0; default `evaluate.seed` and `evaluate.seed` + 1000 (the student bar's)."""
 
-    @field_validator("perceptions")
+    @field_validator("perceptions", "levels")
     @classmethod
-    def _known_perceptions(cls, perceptions: tuple[str, ...]) -> tuple[str, ...]:
-        unknown = [name for name in perceptions if name not in PERCEPTIONS]
-        if unknown or len(set(perceptions)) != len(perceptions):
-            raise ValueError(f"perceptions must be distinct names of {list(PERCEPTIONS)}, got {list(perceptions)}")
-        return perceptions
-
-    @field_validator("levels")
-    @classmethod
-    def _known_levels(cls, levels: tuple[str, ...]) -> tuple[str, ...]:
-        unknown = [name for name in levels if name not in LEVEL_NAMES]
-        if unknown or len(set(levels)) != len(levels):
-            raise ValueError(f"levels must be distinct names of {list(LEVEL_NAMES)}, got {list(levels)}")
-        return levels
-
+    def _distinct_known_names(cls, names: tuple[str, ...], info: ValidationInfo) -> tuple[str, ...]:
+        allowed = PERCEPTIONS if info.field_name == "perceptions" else LEVEL_NAMES
+        problem = distinct_names_problem(names, tuple(allowed), info.field_name)
+        if problem:
+            raise ValueError(problem)
+        return names
 
 def level_rows(episodes: pd.DataFrame) -> pd.DataFrame:
     """Per perception, evaluation seed and level: episodes, falls with a 95 % Wilson interval, mean distance."""

@@ -15,6 +15,13 @@ def distinct_seeds_problem(seeds: tuple[int, ...]) -> str | None:
     return None
 
 
+def distinct_names_problem(names: tuple[str, ...], allowed: tuple[str, ...], what: str) -> str | None:
+    """Why `names` are not distinct members of `allowed` (None if they are); `what` names the option."""
+    if any(name not in allowed for name in names) or len(set(names)) != len(names):
+        return f"{what} must be distinct names of {list(allowed)}, got {list(names)}"
+    return None
+
+
 def _distinct(seeds: tuple[int, ...] | None) -> tuple[int, ...] | None:
     problem = None if seeds is None else distinct_seeds_problem(seeds)
     if problem:
