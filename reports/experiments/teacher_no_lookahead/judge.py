@@ -3,7 +3,8 @@
 Written before any result of the run existed (its commit is the record). Inputs, all in this folder:
 - `eval30000/metrics.csv`, `eval31000/metrics.csv`: `quadrl evaluate` of this teacher, 64 episodes per level
   (the teacher's rows; the student beside it there does not enter the teacher bars);
-- `student_bar/levels.csv`: `quadrl student-bar` of the students trained on this teacher (any subset of seeds).
+- `student_bar*/levels.csv`: `quadrl student-bar` of the students trained on this teacher (any subset of seeds,
+  in one or more folders).
 
     python reports/experiments/teacher_no_lookahead/judge.py
 """
@@ -66,11 +67,11 @@ def judge_teacher(rows: list[dict]) -> bool:
 
 
 def student_rows() -> list[dict]:
-    path = HERE / "student_bar" / "levels.csv"
-    if not path.exists():
-        return []
-    with open(path) as handle:
-        return list(csv.DictReader(handle))
+    rows = []
+    for path in sorted(HERE.glob("student_bar*/levels.csv")):
+        with open(path) as handle:
+            rows.extend(csv.DictReader(handle))
+    return rows
 
 
 def judge_students(rows: list[dict]) -> None:
