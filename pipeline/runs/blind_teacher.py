@@ -50,6 +50,7 @@ class BlindTeacherOptions(StrictModel):
             raise ValueError(problem)
         return names
 
+
 def level_rows(episodes: pd.DataFrame) -> pd.DataFrame:
     """Per perception, evaluation seed and level: episodes, falls with a 95 % Wilson interval, mean distance."""
     rows = []

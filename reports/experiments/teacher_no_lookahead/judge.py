@@ -13,6 +13,8 @@ import csv
 import math
 from pathlib import Path
 
+from pipeline.reporting.stats import wilson_interval
+
 HERE = Path(__file__).parent
 EVAL_SEEDS = (30000, 31000)
 HARD_LEVELS = ("steep_slopes", "hills_rough")
@@ -21,14 +23,6 @@ HARD_LEVELS = ("steep_slopes", "hills_rough")
 BASELINE_HARD_FALLS, BASELINE_HARD_EPISODES = 43, 256
 MAX_TEACHER_FALL_RATE = 0.10
 MIN_VELOCITY = {"flat": 1.3, "hills_rough": 1.1}
-
-
-def wilson(falls: int, episodes: int, z: float = 1.959964) -> tuple[float, float]:
-    """95 % Wilson score interval of a fall rate."""
-    p = falls / episodes
-    centre = (p + z * z / (2 * episodes)) / (1 + z * z / episodes)
-    half = z * math.sqrt(p * (1 - p) / episodes + z * z / (4 * episodes ** 2)) / (1 + z * z / episodes)
-    return max(0.0, centre - half), min(1.0, centre + half)
 
 
 def fisher_less(a: int, n1: int, b: int, n2: int) -> float:
@@ -56,7 +50,7 @@ def judge_teacher(rows: list[dict]) -> bool:
     print("Rule 1, teacher bars (falls <= 10 % on every level; flat >= 1.3, hills_rough >= 1.1 m/s; both seeds):")
     passed = True
     for row in rows:
-        low, high = wilson(row["falls"], row["episodes"])
+        low, high = wilson_interval(row["falls"], row["episodes"])
         ok = row["falls"] / row["episodes"] <= MAX_TEACHER_FALL_RATE
         ok &= row["velocity"] >= MIN_VELOCITY.get(row["level"], -math.inf)
         passed &= ok
