@@ -36,6 +36,17 @@ ablation grid of two PPO iterations (128 steps: the first episodes end in the se
 teacher's 4 robots (`ablate.num_envs: None`; its default, 64, would make one iteration 1,024 steps)."""
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _sb3_logger_folder_in_pytest_tmp(tmp_path_factory):
+    """Stable-Baselines3 makes a folder for its logger at every `learn` (`SB3-<time>` in the system's temporary
+    folder unless SB3_LOGDIR names one), even when it logs nothing: point it into pytest's temporary folders,
+    which pytest prunes, instead of leaving a folder per test behind (Ray workers inherit the variable)."""
+    patch = pytest.MonkeyPatch()
+    patch.setenv("SB3_LOGDIR", str(tmp_path_factory.mktemp("sb3_logger")))
+    yield
+    patch.undo()
+
+
 @pytest.fixture
 def tiny_params_file(tmp_path: Path) -> Path:
     """A params.yaml with small terrains."""
