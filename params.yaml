@@ -69,6 +69,20 @@ student:
   # Regressing the privileged observation from the history (weight 1) lifted the distance ratio on
   # hills_rough from 0.33 to 0.65 and gentle_slopes from 0.94 to 0.95 with no extra falls (same teacher).
   aux_weight: 1.0
+  # The fine-tuning recipe of reports/experiments/, each change pre-registered and judged on 64 evaluation
+  # episodes per level on evaluation seeds 30000 and 31000 (two student seeds a side, paired DAgger students):
+  finetune:
+    # 256 robots per PPO update, as the teacher's (8,192 samples instead of 2,048): hills_rough falls 17 of 256
+    # against 73, one-sided Fisher p = 0.0001 (student_finetune_256robots/).
+    num_envs: 256
+    # The foot-clearance penalty (weight 5) in the fine-tuning only: the blind student stumbles at the foot of a
+    # ramp it cannot see; steep-slope falls 25 of 256 against 55, p = 0.0002 (student_finetune_clearance/).
+    reward_weights:
+      foot_clearance: 5.0
+    # The rate decaying linearly to 0, as the teacher's: the largest drop between successive candidates 0.06-0.08
+    # against 0.03-0.59 at the fixed rate; hard-level falls 34 of 512 against 49 (student_finetune_clearance_decay/).
+    # The recipe clears issue 16's bar on 1 of 6 student seeds (the fixed-rate 64-robot one: 0 of 5).
+    schedule: linear
 evaluate:
   seed: 30000
   episodes: 64

@@ -23,7 +23,8 @@ TINY_PARAMS = {
         "history_steps": 6, "encoder_channels": 8, "head_hidden": [16], "batch_size": 32, "bc_epochs": 2,
         "dagger_rounds": 1, "dagger_steps_per_level": 6, "dagger_epochs": 1,
         "dagger_level_weights": {"hills_rough": 2.0}, "train_threads": 1,
-        "finetune": {"timesteps": 128, "critic_warmup_timesteps": 64, "select_every": 64, "select_episodes": 1},
+        "finetune": {"timesteps": 128, "critic_warmup_timesteps": 64, "select_every": 64, "select_episodes": 1,
+                     "num_envs": 4, "schedule": "linear", "reward_weights": {"foot_clearance": 5.0}},
     },
     "evaluate": {"seed": 30000, "episodes": 2, "recording_mesh_vertices": 400},
     "ablate": {

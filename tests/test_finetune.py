@@ -154,3 +154,60 @@ def test_selector_keeps_the_best_head_and_puts_it_back(tiny_teacher):
     for key, value in network.head.state_dict().items():
         torch.testing.assert_close(value, heads[1][key], rtol=0, atol=0)
     assert [row["flat_distance_ratio"] for row in selector.rows] == [0.5, 0.9, 0.7]
+
+
+def test_finetune_env_takes_its_own_robots_and_reward_weights_over_the_env():
+    params = validate_params(TINY_PARAMS)
+    base = params.env.model_copy(update={"reward": params.env.reward.model_copy(update={"weights": {"alive": 0.25}})})
+    same = finetune_env_params(base)
+    assert same.num_envs == base.num_envs and same.reward == base.reward
+    assert same.curriculum.mode == "adaptive"
+    changed = finetune_env_params(base, 12, {"foot_clearance": 5.0})
+    assert changed.num_envs == 12
+    weights = changed.reward.resolved_weights()
+    assert weights["foot_clearance"] == 5.0 and weights["alive"] == 0.25  # laid over, not instead of
+    assert weights["forward_velocity"] == base.reward.resolved_weights()["forward_velocity"]
+    assert base.num_envs == params.env.num_envs and "foot_clearance" not in base.reward.weights  # input untouched
+
+
+def test_linear_schedule_decays_from_the_rate_to_zero_and_never_below():
+    from pipeline.student.finetune import linear_decay_after_warmup
+
+    schedule = linear_decay_after_warmup(3e-4)
+    assert schedule(1.0) == pytest.approx(3e-4) and schedule(0.25) == pytest.approx(7.5e-5)
+    assert schedule(0.0) == 0.0 and schedule(-0.1) == 0.0  # the last rollout may overshoot the total
+
+
+def test_linear_schedule_lowers_the_rate_of_the_actor_updates(tiny_teacher):
+    root, params, teacher = tiny_teacher
+    rates = {}
+    for schedule in ("fixed", "linear"):
+        network = _student(params)
+        view = _view(root, params, teacher, network)
+        settings = FinetuneParams(timesteps=128, critic_warmup_timesteps=32, learning_rate=1e-3, schedule=schedule)
+        model = make_finetune_ppo(view, network, teacher, settings, params.teacher.ppo, seed=0)
+        finetune(model, settings)
+        rates[schedule] = model.policy.optimizer.param_groups[0]["lr"]
+    assert rates["fixed"] == pytest.approx(1e-3)
+    assert 0.0 <= rates["linear"] < 1e-3 / 2  # the last update ran in the second half of the fine-tuning
+
+
+@pytest.mark.parametrize(("finetune_settings", "message"), [
+    ({"reward_weights": {"foot_clearence": 5.0}}, r"student\.finetune\.reward_weights.*foot_clearence"),
+    ({"reward_weights": {"foot_clearance": -1.0}}, r"student\.finetune\.reward_weights.*>= 0"),
+    ({"num_envs": 0}, r"student\.finetune\.num_envs"),
+    ({"schedule": "cosine"}, r"student\.finetune\.schedule"),
+])
+def test_bad_finetune_recipe_names_the_key_and_the_problem(finetune_settings, message):
+    from pipeline.params import ParamsError
+
+    with pytest.raises(ParamsError, match=message):
+        validate_params({"student": {"finetune": finetune_settings}}, "params.yaml")
+
+
+def test_finetune_robots_must_split_into_the_teachers_minibatches():
+    from pipeline.params import ParamsError
+
+    with pytest.raises(ParamsError, match=r"\(64\) must divide student\.finetune\.num_envs x teacher\.ppo\.n_steps \(3 x 32"):
+        validate_params({"teacher": {"ppo": {"n_steps": 32, "num_minibatches": 64}},
+                         "student": {"finetune": {"num_envs": 3}}}, "params.yaml")

@@ -57,6 +57,10 @@ class Params(StrictModel):
         problem = minibatch_problem(robots, robots_key, self.teacher.ppo)
         if problem:
             raise ValueError(problem)
+        if self.student.finetune.num_envs is not None:
+            problem = minibatch_problem(self.student.finetune.num_envs, "student.finetune.num_envs", self.teacher.ppo)
+            if problem:
+                raise ValueError(problem)
         for group, reader in (("proprio", "the rollouts and the student read it"),
                               ("command", "the student reads the yaw-rate command it follows")):
             if group not in self.env.observation.groups:

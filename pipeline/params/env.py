@@ -117,6 +117,18 @@ REWARD_SETS: dict[str, dict[str, float]] = {
 """Default weights of each reward set; every other registered term has weight 0 unless set."""
 
 
+def check_reward_weights(weights: dict[str, float]) -> dict[str, float]:
+    """`weights` if every name is a registered term and every weight is >= 0; else a ValueError naming the
+    offending terms (shared by `env.reward.weights` and `student.finetune.reward_weights`)."""
+    unknown = sorted(set(weights) - set(REWARD_TERM_NAMES))
+    if unknown:
+        raise ValueError(f"unknown reward term(s) {unknown} in weights; known terms: {sorted(REWARD_TERM_NAMES)}")
+    negative = {name: value for name, value in weights.items() if value < 0}
+    if negative:
+        raise ValueError(f"weights must be >= 0 (a term's sign is part of its definition), got {negative}")
+    return weights
+
+
 class RewardParams(StrictModel):
     """Reward = sum over named terms of weight x term; rewards add, penalties subtract."""
 
@@ -141,14 +153,7 @@ class RewardParams(StrictModel):
 
     @model_validator(mode="after")
     def _weights_are_known_and_nonnegative(self) -> Self:
-        unknown = sorted(set(self.weights) - set(REWARD_TERM_NAMES))
-        if unknown:
-            raise ValueError(f"unknown reward term(s) {unknown} in weights; known terms: {sorted(REWARD_TERM_NAMES)}")
-        negative = {name: value for name, value in self.weights.items() if value < 0}
-        if negative:
-            raise ValueError(
-                f"weights must be >= 0 (a term's sign is part of its definition), got {negative}"
-            )
+        check_reward_weights(self.weights)
         if not any(weight > 0 for weight in self.resolved_weights().values()):
             raise ValueError(f"every reward term has weight 0 (set {self.set!r} with weights {dict(self.weights)}): "
                              "the robot would learn nothing")

@@ -5,7 +5,7 @@ from typing import Literal
 from pydantic import Field, field_validator
 
 from pipeline.params.base import StrictModel
-from pipeline.params.env import LevelName
+from pipeline.params.env import LevelName, check_reward_weights
 
 
 class RolloutsParams(StrictModel):
@@ -37,10 +37,21 @@ class FinetuneParams(StrictModel):
     """First steps in which only the critic learns (the student acts, its head frozen)."""
     learning_rate: float = Field(3e-4, gt=0.0, le=1.0)
     """Adam learning rate of the fine-tuning."""
+    schedule: Literal["fixed", "linear"] = "fixed"
+    """Learning rate over the fine-tuning: `fixed` keeps `learning_rate`; `linear` decays it to 0 over
+    `timesteps` (the teacher recipe's schedule). The critic's warm-up runs at `learning_rate` either way, and the
+    decay counts the warm-up's steps, so the actor starts at learning_rate x (1 - warm-up / timesteps)."""
     log_std: float = Field(-1.0, le=1.0)
     """Log standard deviation of the exploration noise around the student's action."""
     ent_coef: float = Field(0.0, ge=0.0)
     """Entropy bonus coefficient."""
+    num_envs: int | None = Field(None, ge=1, le=4096)
+    """Robots of the fine-tuning; None: `env.num_envs`. Each PPO update reads num_envs x `teacher.ppo.n_steps`
+    samples in `teacher.ppo.num_minibatches` minibatches (64 robots: 2,048 samples; the teacher's 256: 8,192)."""
+    reward_weights: dict[str, float] = {}
+    """Reward weights of the fine-tuning, by term name, laid over `env.reward.weights` (empty: the teacher's
+    reward). The teacher's critic starts from the teacher's reward and keeps learning (`critic_warmup_timesteps`
+    first). Weights are >= 0, names as in `env.reward.weights`."""
     select_every: int = Field(500_000, ge=0)
     """Score the actor every this many steps (and before and after fine-tuning) on the training terrains and
     keep the best (0 = keep the last). A level's margin to the bar is the smaller of (distance ratio to the
@@ -52,6 +63,11 @@ class FinetuneParams(StrictModel):
     """The bar's distance term: student distance at least this fraction of the teacher's."""
     select_max_fall_rate_gap: float = Field(STUDENT_BAR_FALL_RATE_GAP, ge=-1.0, le=1.0)
     """The bar's fall term: student fall rate at most this far above the teacher's (0.05 = 5 points)."""
+
+    @field_validator("reward_weights")
+    @classmethod
+    def _known_nonnegative_terms(cls, weights: dict[str, float]) -> dict[str, float]:
+        return check_reward_weights(weights)
 
 
 class StudentParams(StrictModel):

@@ -53,7 +53,7 @@ def render_readme(data: ReportData, base: Path) -> str:
         _terrain_section(data.terrain_previews, base),
         _teacher_section(data.teacher_metrics, link["teacher"]),
         _comparison_section(data.evaluation, link["comparison"]),
-        _student_section(data.student_metrics, link["student"]),
+        _student_section(params, data.student_metrics, link["student"]),
         *_stale_ablation(data.changed_settings, len(data.runs)),
         _ablation_section(params, data.summary, link["ablation_curves"], link["ablation_bars"]),
         _budget_section(params, data.runs),
@@ -192,14 +192,25 @@ def _kept_candidate(student_metrics: dict) -> str:
             f"mean margin; steps: score {scores})")
 
 
-def _student_section(student_metrics: dict, figure: str) -> str:
+def _student_section(params: Params, student_metrics: dict, figure: str) -> str:
     return "\n".join([
         "## Student training", "", f"![student training]({figure})", "",
         f"DAgger rounds: {student_metrics['dagger_rounds']}; IMU in the input: "
         f"{'yes' if student_metrics['imu'] else 'no (strict setting)'}; {student_metrics['samples']:,} samples; "
         f"PPO fine-tuning with the teacher's critic: {student_metrics['finetune_timesteps']:,} steps "
-        "(`reports/student/finetune.csv`)" + _kept_candidate(student_metrics) + ".", "",
+        f"{_finetune_recipe(params)} (`reports/student/finetune.csv`)" + _kept_candidate(student_metrics) + ".", "",
     ])
+
+
+def _finetune_recipe(params: Params) -> str:
+    """The fine-tuning's robots, learning rate and reward changes, as the params give them."""
+    settings = params.student.finetune
+    robots = params.env.num_envs if settings.num_envs is None else settings.num_envs
+    rate = (f"rate {settings.learning_rate:g}" if settings.schedule == "fixed"
+            else f"rate {settings.learning_rate:g} decaying linearly to 0")
+    changes = ", ".join(f"{name} {weight:g}" for name, weight in sorted(settings.reward_weights.items()))
+    reward = f"the teacher's reward with {changes}" if changes else "the teacher's reward"
+    return f"({robots} robots, {rate}, {reward})"
 
 
 def _stale_ablation(changed: dict[str, list[str]], runs: int) -> list[str]:

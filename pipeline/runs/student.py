@@ -88,7 +88,8 @@ def run_finetune(params: Params, network: StudentNetwork, teacher: TeacherPolicy
     settings = params.student.finetune
     if settings.timesteps == 0:
         return FinetuneResult([], [], 0, 0)
-    env = Go2VecEnv(finetune_env_params(params.env), terrains, seed=seed_for(params, "student.finetune_env"))
+    env_params = finetune_env_params(params.env, settings.num_envs, settings.reward_weights)
+    env = Go2VecEnv(env_params, terrains, seed=seed_for(params, "student.finetune_env"))
     view = StudentViewEnv(env, network, teacher)
     model = make_finetune_ppo(view, network, teacher, settings, params.teacher.ppo,
                               seed_for(params, "student.training"))

@@ -7,6 +7,7 @@ starts from the teacher's trained weights, with rewards scaled as the teacher's 
 """
 
 import time
+from collections.abc import Callable
 
 import gymnasium
 import numpy as np
@@ -20,7 +21,7 @@ from torch import nn
 from pipeline.teacher.guard import attach_update_guard
 from pipeline.teacher.policy import TeacherPolicy
 from pipeline.params import LEVEL_NAMES
-from pipeline.params.env import EnvParams
+from pipeline.params.env import EnvParams, RewardParams
 from pipeline.params.student import FinetuneParams
 from pipeline.params.teacher import PPOParams
 from pipeline.student.history import HistoryBuffer
@@ -176,13 +177,30 @@ def finetune(model: PPO, settings: FinetuneParams, progress: BaseCallback | None
         model.learn(warmup, callback=progress)
         _set_actor_trainable(model.policy, True)
     if settings.timesteps > warmup:
+        if settings.schedule == "linear":
+            model.lr_schedule = linear_decay_after_warmup(settings.learning_rate)
         model.learn(settings.timesteps - warmup, callback=progress, reset_num_timesteps=False)
 
 
-def finetune_env_params(env_params: EnvParams) -> EnvParams:
-    """The fine-tuning environment: `env`, with robots starting uniformly on every level (adaptive curriculum)."""
+def linear_decay_after_warmup(rate: float) -> Callable[[float], float]:
+    """`rate` x (1 - steps / timesteps) as an SB3 schedule of `progress_remaining`, for the phase after the
+    warm-up: SB3 adds the warm-up's steps to that phase's total, so its progress counts from the start of the
+    fine-tuning. The last rollout may overshoot the total; the rate is 0 there."""
+    return lambda progress_remaining: rate * max(progress_remaining, 0.0)
+
+
+def finetune_env_params(env_params: EnvParams, num_envs: int | None = None,
+                        reward_weights: dict[str, float] | None = None) -> EnvParams:
+    """The fine-tuning environment: `env`, with robots starting uniformly on every level (adaptive curriculum),
+    `num_envs` robots if given (`student.finetune.num_envs`), and `reward_weights` laid over
+    `env.reward.weights` (`student.finetune.reward_weights`)."""
     curriculum = env_params.curriculum.model_copy(update={"mode": "adaptive", "initial_level": LEVEL_NAMES[-1]})
-    return env_params.model_copy(update={"curriculum": curriculum})
+    robots = env_params.num_envs if num_envs is None else num_envs
+    reward = env_params.reward
+    if reward_weights:
+        reward = RewardParams.model_validate(
+            {**reward.model_dump(), "weights": {**reward.weights, **reward_weights}})
+    return env_params.model_copy(update={"curriculum": curriculum, "num_envs": robots, "reward": reward})
 
 
 class FinetuneMonitor(BaseCallback):
