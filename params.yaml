@@ -83,6 +83,10 @@ student:
     # against 0.03-0.59 at the fixed rate; hard-level falls 34 of 512 against 49 (student_finetune_clearance_decay/).
     # The recipe clears issue 16's bar on 1 of 6 student seeds (the fixed-rate 64-robot one: 0 of 5).
     schedule: linear
+    # The exploration noise the teacher ended its training with (log std -1.4, std 0.25) instead of -1.0: hard-level
+    # falls 64 of 1024 against 88 (p = 0.026), steep slopes 15 against 44; 2 of 4 student seeds clear the bar
+    # against 1 of 5 (student_finetune_std/, pre-registered; its seed 0 is this student and misses on hills_rough).
+    log_std: -1.4
 evaluate:
   seed: 30000
   episodes: 64

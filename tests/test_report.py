@@ -134,12 +134,13 @@ def test_report_names_the_teachers_robots_mirror_loss_and_training_levels(stage_
 def test_report_names_the_students_finetuning_recipe(stage_outputs):
     inputs, outputs = stage_outputs
     plain = build_report(validate_params({}), inputs, outputs).read_text()
-    assert "64 steps (64 robots, rate 0.0003, the teacher's reward) (`reports/student/finetune.csv`)" in plain
-    recipe = validate_params({"student": {"finetune": {"num_envs": 256, "schedule": "linear",
+    assert ("64 steps (64 robots, rate 0.0003, exploration log std -1 at the start, the teacher's reward) "
+            "(`reports/student/finetune.csv`)") in plain
+    recipe = validate_params({"student": {"finetune": {"num_envs": 256, "schedule": "linear", "log_std": -1.4,
                                                        "reward_weights": {"foot_clearance": 5.0}}}})
     readme = build_report(recipe, inputs, outputs).read_text()
-    assert ("(256 robots, rate 0.0003 decaying linearly to 0, the teacher's reward with foot_clearance 5)"
-            in readme)
+    assert ("(256 robots, rate 0.0003 decaying linearly to 0, exploration log std -1.4 at the start, the teacher's "
+            "reward with foot_clearance 5)") in readme
 
 
 def test_report_warns_when_the_ablation_was_trained_from_other_settings(stage_outputs):

@@ -203,14 +203,14 @@ def _student_section(params: Params, student_metrics: dict, figure: str) -> str:
 
 
 def _finetune_recipe(params: Params) -> str:
-    """The fine-tuning's robots, learning rate and reward changes, as the params give them."""
+    """The fine-tuning's robots, learning rate, exploration noise and reward changes, as the params give them."""
     settings = params.student.finetune
     robots = params.env.num_envs if settings.num_envs is None else settings.num_envs
     rate = (f"rate {settings.learning_rate:g}" if settings.schedule == "fixed"
             else f"rate {settings.learning_rate:g} decaying linearly to 0")
     changes = ", ".join(f"{name} {weight:g}" for name, weight in sorted(settings.reward_weights.items()))
     reward = f"the teacher's reward with {changes}" if changes else "the teacher's reward"
-    return f"({robots} robots, {rate}, {reward})"
+    return f"({robots} robots, {rate}, exploration log std {settings.log_std:g} at the start, {reward})"
 
 
 def _stale_ablation(changed: dict[str, list[str]], runs: int) -> list[str]:
