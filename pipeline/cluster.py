@@ -22,6 +22,10 @@ ADDRESS_VARIABLE = "RAY_ADDRESS"
 """The environment variable that names a cluster to join when no `--address` is given (Ray's own)."""
 LOCAL_HOST = "127.0.0.1"
 """A Ray instance started here binds to loopback only."""
+CLUSTER_MODE_VARIABLE = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
+"""Ray's switch for multi-node mode. When it is on (Linux's default), Ray turns a node address of 127.0.0.1
+into the machine's network address, and its servers then listen on every interface. Off, the node is
+127.0.0.1 and every Ray server listens there only. Ray reads it once, when it is first imported."""
 
 
 class ClusterError(PipelineError, RuntimeError):
@@ -66,7 +70,8 @@ def connect(address: str | None, local_cpus: int | None, task_cpus: int,
     else:
         options = dict(address=address)
     try:
-        ray.init(**options, log_to_driver=True, configure_logging=False, runtime_env=_worker_environment())
+        with _loopback_node(address is None):
+            ray.init(**options, log_to_driver=True, configure_logging=False, runtime_env=_worker_environment())
     except (ConnectionError, RuntimeError, ValueError) as error:
         raise ClusterError(f"could not {'join the Ray cluster at ' + address if address else 'start Ray'}: "
                            f"{error}") from None
@@ -80,6 +85,30 @@ def connect(address: str | None, local_cpus: int | None, task_cpus: int,
         yield cluster
     finally:
         ray.shutdown()
+
+
+@contextmanager
+def _loopback_node(local: bool) -> Iterator[None]:
+    """While Ray starts an instance here (`local`), its multi-node mode is off (`CLUSTER_MODE_VARIABLE`), so
+    that the node is 127.0.0.1 and every server it starts listens there only; the setting is restored
+    afterwards. A cluster joined by address is joined as Ray does by default. Ray 2.61 reads the mode into
+    `ray_constants` at import, which is why the module attribute is set too (it is read when the node's
+    address is resolved)."""
+    if not local:
+        yield
+        return
+    from ray._private import ray_constants
+
+    saved = os.environ.get(CLUSTER_MODE_VARIABLE), ray_constants.ENABLE_RAY_CLUSTER
+    os.environ[CLUSTER_MODE_VARIABLE], ray_constants.ENABLE_RAY_CLUSTER = "0", False
+    try:
+        yield
+    finally:
+        if saved[0] is None:
+            os.environ.pop(CLUSTER_MODE_VARIABLE, None)
+        else:
+            os.environ[CLUSTER_MODE_VARIABLE] = saved[0]
+        ray_constants.ENABLE_RAY_CLUSTER = saved[1]
 
 
 def _worker_environment() -> dict:

@@ -1,6 +1,7 @@
 """The ablation grid on Ray: grid and config records, skipping finished variants, placement settings, and a
 real two-node Ray cluster over loopback whose results equal a local run's byte for byte."""
 
+import ipaddress
 import json
 import os
 import shutil
@@ -13,9 +14,10 @@ import time
 from pathlib import Path
 
 import numpy as np
+import psutil
 import pytest
 
-from pipeline.cluster import ClusterError, connect
+from pipeline.cluster import CLUSTER_MODE_VARIABLE, ClusterError, connect
 from pipeline.params import ParamsError, validate_params
 from pipeline.runs.ablate_grid import GridOutputs, plan, run
 from pipeline.runs.terrain import TerrainOutputs
@@ -116,6 +118,34 @@ def test_a_variant_larger_than_this_machine_is_refused_before_ray_starts():
             pass
 
 
+def _listening(processes: list[psutil.Process]) -> set[str]:
+    """The addresses on which `processes` accept TCP connections (an IPv4 address mapped into IPv6, as
+    gRPC reports it, as the IPv4 address)."""
+    found = set()
+    for process in processes:
+        try:
+            connections = process.net_connections(kind="tcp")
+        except (psutil.NoSuchProcess, psutil.AccessDenied):
+            continue
+        for connection in connections:
+            if connection.status == psutil.CONN_LISTEN:
+                host = ipaddress.ip_address(connection.laddr.ip.split("%")[0])
+                found.add(str(getattr(host, "ipv4_mapped", None) or host))
+    return found
+
+
+def test_a_ray_instance_started_here_listens_on_loopback_only():
+    import ray
+
+    with connect(None, 1, 1):
+        nodes = [node["NodeManagerAddress"] for node in ray.nodes()]
+        here = psutil.Process()
+        addresses = _listening([here, *here.children(recursive=True)])
+    assert nodes == ["127.0.0.1"]
+    assert addresses == {"127.0.0.1"}, f"Ray's servers listen on {sorted(addresses)}"
+    assert CLUSTER_MODE_VARIABLE not in os.environ  # restored after the start
+
+
 # --- a local run, then nothing or only the new variants ----------------------------------------------------
 
 def test_a_local_run_trains_every_variant_and_records_where(local_run):
@@ -180,15 +210,41 @@ def _free_port() -> int:
         return probe.getsockname()[1]
 
 
-def _start_node(args: list[str], temp_dir: str) -> subprocess.Popen:
+WORKER_NODE = (
+    "import sys\n"
+    "from ray._private import services\n"
+    "from ray.scripts.scripts import main\n"
+    "services.resolve_ip_for_localhost = lambda host: host\n"
+    "sys.argv[0] = 'ray'\n"
+    "sys.exit(main())\n"
+)
+"""`ray start` for a worker node that stays on 127.0.0.1. Ray 2.61 turns 127.0.0.1 into the machine's network
+address (and then listens on every interface) unless its multi-node mode is off, and with it off it refuses to
+start a worker node; so the worker keeps the address as given, and the head runs with the mode off."""
+
+
+def _start_node(args: list[str], temp_dir: str, head: bool) -> subprocess.Popen:
     """`ray start --block ...` in its own process group, so that teardown stops exactly these processes (`ray
-    stop --force` would stop every Ray instance on the machine, other users' too)."""
+    stop --force` would stop every Ray instance on the machine, other users' too); every node on loopback."""
+    command = [str(RAY)] if head else [sys.executable, "-c", WORKER_NODE]
     return subprocess.Popen(
-        [str(RAY), "start", "--block", "--num-cpus=1", "--disable-usage-stats", f"--temp-dir={temp_dir}",
+        [*command, "start", "--block", "--num-cpus=1", "--disable-usage-stats", f"--temp-dir={temp_dir}",
          f"--dashboard-agent-listen-port={_free_port()}", f"--metrics-export-port={_free_port()}", *args],
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
-        env={**os.environ, "RAY_USAGE_STATS_ENABLED": "0"},
+        env={**os.environ, "RAY_USAGE_STATS_ENABLED": "0", **({CLUSTER_MODE_VARIABLE: "0"} if head else {})},
     )
+
+
+def _group(node: subprocess.Popen) -> list[psutil.Process]:
+    """The processes of `node`'s process group."""
+    found = []
+    for process in psutil.process_iter():
+        try:
+            if os.getpgid(process.pid) == node.pid:
+                found.append(process)
+        except (ProcessLookupError, psutil.NoSuchProcess):
+            continue
+    return found
 
 
 def _stop(node: subprocess.Popen) -> None:
@@ -213,31 +269,37 @@ def _wait_for_nodes(address: str, count: int, timeout_s: float = 90.0) -> None:
             "print(sum(1 for n in ray.nodes() if n['Alive']))")
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
-        probe = subprocess.run([sys.executable, "-c", code, address], capture_output=True, text=True, timeout=60)
+        probe = subprocess.run([sys.executable, "-c", code, address], capture_output=True, text=True, timeout=60,
+                               env={**os.environ, CLUSTER_MODE_VARIABLE: "0"})
         if probe.returncode == 0 and probe.stdout.strip().splitlines()[-1:] == [str(count)]:
             return
         time.sleep(2)
     raise AssertionError(f"the Ray cluster at {address} did not reach {count} nodes")
 
 
-def test_two_nodes_over_loopback_give_the_local_results(local_run, tiny_terrain: Path, tmp_path: Path):
+def test_two_nodes_over_loopback_give_the_local_results(local_run, tiny_terrain: Path, tmp_path: Path, monkeypatch):
+    from ray._private import ray_constants
+
+    monkeypatch.setattr(ray_constants, "ENABLE_RAY_CLUSTER", False)  # this driver, too, keeps 127.0.0.1
     port = _free_port()
     address = f"127.0.0.1:{port}"
     temp_dir = tempfile.mkdtemp(prefix="ray-", dir="/tmp")  # short: Ray's socket paths live under it
     started = time.monotonic()
     head = _start_node(["--head", "--node-ip-address=127.0.0.1", f"--port={port}", "--include-dashboard=false"],
-                       temp_dir)
+                       temp_dir, head=True)
     nodes = [head]
     try:
         _wait_for_nodes(address, 1)
-        nodes.append(_start_node([f"--address={address}", "--node-ip-address=127.0.0.1"], temp_dir))
+        nodes.append(_start_node([f"--address={address}", "--node-ip-address=127.0.0.1"], temp_dir, head=False))
         _wait_for_nodes(address, 2)
         result = run(TINY, tiny_terrain, _outputs(tmp_path), address=address)
+        addresses = _listening([process for node in nodes for process in _group(node)])
     finally:
         for node in reversed(nodes):
             _stop(node)
         shutil.rmtree(temp_dir, ignore_errors=True)
     print(f"two-node cluster: started, ran the tiny grid and stopped in {time.monotonic() - started:.1f} s")
+    assert addresses == {"127.0.0.1"}, f"the cluster's servers listen on {sorted(addresses)}"
     assert sorted(result["trained"]) == sorted(VARIANTS)
     placed = {json.loads((tmp_path / "timing" / f"{variant}.json").read_text())["ray_node_id"] for variant in VARIANTS}
     assert len(placed) == 2, f"every variant ran on one node: {placed}"
