@@ -7,11 +7,10 @@ It needs the branch's code (`code.patch`, for `training_variant`) and main's che
 """
 import sys
 from pathlib import Path
-import numpy as np
 HERE = Path(__file__).resolve().parent
 MAIN = HERE.parents[2]
 sys.path.insert(0, str(HERE.parent / "student_terrain_transfer"))
-from probe import corridor_slopes_deg
+from probe import print_corridor_slopes
 from pipeline.params import load_params
 from pipeline.terrain.generate import training_variant
 from pipeline.terrain.store import load_terrains
@@ -22,11 +21,4 @@ for k in (1, 2, 3):
     fields[f"variant {k}"] = training_variant(params.terrain, k)
 for name in ("terrain", "terrain_eval3", "terrain_eval4"):
     fields[f"{name} eval"] = load_terrains(MAIN / "data" / name, "eval").levels
-print("corridor slopes (degrees): mean / 95th percentile, along x | across")
-for name, levels in fields.items():
-    cells = []
-    for level in ("steep_slopes", "hills_rough"):
-        f = levels[level]
-        along, across = corridor_slopes_deg(f.heights, f.resolution, params.terrain.spawn_pad)
-        cells.append(f"{level} {along.mean():.1f} / {np.percentile(along, 95):.1f} | {across.mean():.1f} / {np.percentile(across, 95):.1f}")
-    print(f"  {name:18s}: " + "; ".join(cells))
+print_corridor_slopes(fields, params.terrain.spawn_pad, 18)

@@ -44,6 +44,20 @@ def corridor_slopes_deg(heights: np.ndarray, resolution: float, pad_m: float) ->
     return along, across
 
 
+def print_corridor_slopes(fields: dict, pad_m: float, width: int, levels: tuple[str, ...] = LEVELS) -> None:
+    """Print one line per field (`fields`: name -> level name -> heightfield): each level's corridor slopes as
+    mean / 95th percentile, along x | across, in degrees."""
+    print("corridor slopes (degrees): mean / 95th percentile, along x | across")
+    for name, fields_by_level in fields.items():
+        cells = []
+        for level in levels:
+            field = fields_by_level[level]
+            along, across = corridor_slopes_deg(field.heights, field.resolution, pad_m)
+            cells.append(f"{level} {along.mean():.1f} / {np.percentile(along, 95):.1f} | "
+                         f"{across.mean():.1f} / {np.percentile(across, 95):.1f}")
+        print(f"  {name:{width}s}: " + "; ".join(cells))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--student", action="append", default=[], help="name=model folder")
@@ -55,15 +69,7 @@ def main() -> None:
     params = load_params(args.params)
     layout = ObservationLayout(params.env.observation)
     terrains = {name: load_terrains(folder, split) for name, (folder, split) in FIELDS.items()}
-    print("corridor slopes (degrees): mean / 95th percentile, along x | across")
-    for name, terrain in terrains.items():
-        cells = []
-        for level in LEVELS:
-            field = terrain.levels[level]
-            along, across = corridor_slopes_deg(field.heights, field.resolution, params.terrain.spawn_pad)
-            cells.append(f"{level} {along.mean():.1f} / {np.percentile(along, 95):.1f} | "
-                         f"{across.mean():.1f} / {np.percentile(across, 95):.1f}")
-        print(f"  {name:5s}: " + "; ".join(cells))
+    print_corridor_slopes({name: terrain.levels for name, terrain in terrains.items()}, params.terrain.spawn_pad, 5)
     policies = [] if args.no_teacher else [("teacher", lambda: TeacherPolicy(Path("data/teacher"), deterministic=True,
                                                                            layout=layout))]
     policies += [(name, lambda folder=folder: load_student_policy(Path(folder), layout))
