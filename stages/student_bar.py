@@ -9,17 +9,22 @@ from pipeline.runs import student_bar as tool
 from stages.common import ParamsOption, TeacherFolder, TerrainFolder, load_params_or_exit, reported_errors
 from stages.tool_options import parse_seeds
 
+ENSEMBLE_SEPARATOR = "+"
 
-def _parse_student(text: str) -> tuple[str, Path]:
-    name, separator, folder = text.partition("=")
-    if not separator or not name.strip() or not folder.strip():
-        raise typer.BadParameter(f"expected NAME=FOLDER, got {text!r}", param_hint="--student")
-    return name.strip(), Path(folder.strip())
+
+def _parse_student(text: str) -> tuple[str, tuple[Path, ...]]:
+    name, separator, folders = text.partition("=")
+    members = [folder.strip() for folder in folders.split(ENSEMBLE_SEPARATOR)]
+    if not separator or not name.strip() or not all(members):
+        raise typer.BadParameter(f"expected NAME=FOLDER or NAME=FOLDER+FOLDER+..., got {text!r}",
+                                 param_hint="--student")
+    return name.strip(), tuple(Path(folder) for folder in members)
 
 
 def student_bar(
     student: Annotated[list[str], typer.Option(
-        help="A student to judge as NAME=FOLDER (its model folder); repeat for each seed.")],
+        help="A student to judge as NAME=FOLDER (its model folder); repeat for each seed. NAME=FOLDER+FOLDER+... "
+             "judges an ensemble: the mean action of those students.")],
     out: Annotated[Path, typer.Option(help="Folder for episodes.csv, levels.csv, summary.md, run.json.")] = Path(
         "reports/experiments/student_bar"),
     eval_seeds: Annotated[str | None, typer.Option(

@@ -77,6 +77,28 @@ def test_the_command_judges_every_student_and_writes_every_file(tiny_pipeline, t
     assert "students** clear the bar" in result.output
 
 
+def test_an_ensemble_is_judged_as_one_student(tiny_pipeline, tmp_path: Path):
+    root, params_file = tiny_pipeline
+    folders = [root / "student0" / "model", root / "student1" / "model"]
+    common = ["--eval-seeds", "7", "--episodes", "2", "--params", str(params_file), "--teacher", str(root / "teacher"),
+              "--terrain", str(root / "terrain")]
+    result = CliRunner().invoke(app, ["student-bar", "--student", f"one={folders[0]}", "--student",
+                                      f"lone={folders[0]}+", *common, "--out", str(tmp_path / "bad")])
+    assert result.exit_code != 0 and "NAME=FOLDER+FOLDER" in result.output and not (tmp_path / "bad").exists()
+    out = tmp_path / "bar"
+    result = CliRunner().invoke(app, ["student-bar", "--student", f"one={folders[0]}", "--student",
+                                      f"both={folders[0]}+{folders[1]}", "--student", f"self={folders[0]}+{folders[0]}",
+                                      *common, "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    record = json.loads((out / "run.json").read_text())
+    assert record["students"] == {"one": str(folders[0]), "both": [str(folder) for folder in folders],
+                                  "self": [str(folders[0])] * 2}
+    episodes = pd.read_csv(out / "episodes.csv")
+    distances = {name: episodes[episodes.policy == name].distance.to_numpy() for name in ("one", "self")}
+    assert (distances["one"] == distances["self"]).all()  # the mean of one student twice is that student
+    assert len(episodes[episodes.policy == "both"]) == 2 * len(LEVEL_NAMES)
+
+
 def test_bad_arguments_are_named(tiny_pipeline, tmp_path: Path):
     root, params_file = tiny_pipeline
     result = CliRunner().invoke(app, ["student-bar", "--student", "no-equals-sign"])

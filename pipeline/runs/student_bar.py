@@ -7,6 +7,9 @@ them on the evaluation terrains, on one or more evaluation seeds (level k: seed 
 `evaluate` stage runs them (deterministic teacher, a fresh student history per level). The teacher is run
 once per evaluation seed and shared by every student.
 
+A student may be an ensemble: several model folders whose mean action is the policy
+(`pipeline.student.ensemble`).
+
 Writes `<out>/episodes.csv` (one row per policy, evaluation seed, level and episode), `<out>/levels.csv`
 (per student, evaluation seed and level: distances, falls with 95 % Wilson intervals, ratio, gap, bar),
 `<out>/summary.md` and `<out>/run.json`.
@@ -27,7 +30,7 @@ from pipeline.params.student import STUDENT_BAR_DISTANCE_RATIO, STUDENT_BAR_FALL
 from pipeline.reporting.stats import wilson_interval
 from pipeline.reporting.tables import markdown_table
 from pipeline.runs.tool_options import distinct_seeds_problem
-from pipeline.student.export import load_student_policy
+from pipeline.student.ensemble import load_student_ensemble_policy
 from pipeline.teacher.policy import TeacherPolicy
 from pipeline.terrain.store import load_terrains
 
@@ -88,11 +91,20 @@ def format_summary(levels: pd.DataFrame, record: dict) -> str:
     ]) + "\n"
 
 
-def run(params: Params, teacher_dir: Path, students: dict[str, Path], terrain_dir: Path, out: Path,
+def _members(folders: Path | tuple[Path, ...]) -> tuple[Path, ...]:
+    return tuple(Path(folder) for folder in folders) if isinstance(folders, tuple) else (Path(folders),)
+
+
+def run(params: Params, teacher_dir: Path, students: dict[str, Path | tuple[Path, ...]], terrain_dir: Path, out: Path,
         eval_seeds: tuple[int, ...] | None = None, episodes: int | None = None) -> dict:
-    """Judge every student in `students` (name -> model folder) against the teacher; returns run.json."""
+    """Judge every student in `students` (name -> model folder, or a tuple of folders for an ensemble of
+    students) against the teacher; returns run.json."""
     if not students:
         raise ParamsError("--student: name at least one student folder")
+    members = {name: _members(folders) for name, folders in students.items()}
+    empty = sorted(name for name, folders in members.items() if not folders)
+    if empty:
+        raise ParamsError(f"--student: {', '.join(empty)} names no model folder")
     seeds = eval_seeds or (params.evaluate.seed, params.evaluate.seed + 1000)
     problem = distinct_seeds_problem(tuple(seeds))
     if problem:
@@ -103,15 +115,15 @@ def run(params: Params, teacher_dir: Path, students: dict[str, Path], terrain_di
     ensure_writable(files=tuple(files.values()))
     layout = ObservationLayout(params.env.observation)
     teacher = TeacherPolicy(teacher_dir, deterministic=True, layout=layout)
-    for folder in students.values():  # a missing or damaged student must not wait for the teacher's episodes
-        load_student_policy(Path(folder), layout)
+    for folders in members.values():  # a missing or damaged student must not wait for the teacher's episodes
+        load_student_ensemble_policy(folders, layout)
     terrains = load_terrains(terrain_dir, "eval")
     episode_rows, level_rows = [], []
     for seed in seeds:
         teacher_episodes = _episodes(lambda: teacher, params, terrains, seed, episodes)
         episode_rows += _rows(TEACHER, seed, teacher_episodes)
-        for name, folder in students.items():
-            student_episodes = _episodes(lambda folder=folder: load_student_policy(Path(folder), layout),
+        for name, folders in members.items():
+            student_episodes = _episodes(lambda folders=folders: load_student_ensemble_policy(folders, layout),
                                          params, terrains, seed, episodes)
             episode_rows += _rows(name, seed, student_episodes)
             level_rows += [{"student": name, "eval_seed": seed, **row}
@@ -119,7 +131,8 @@ def run(params: Params, teacher_dir: Path, students: dict[str, Path], terrain_di
     levels = pd.DataFrame(level_rows)
     record = {
         "eval_seeds": list(seeds), "episodes": episodes,
-        "students": {name: str(folder) for name, folder in students.items()},
+        "students": {name: str(folders[0]) if len(folders) == 1 else [str(folder) for folder in folders]
+                     for name, folders in members.items()},
         "levels": json.loads(levels.to_json(orient="records")),
         "passes": {name: bool(levels[levels.student == name].meets_bar.all()) for name in students},
     }
