@@ -18,7 +18,8 @@ HARD, EASY = ("steep_slopes", "hills_rough"), ("flat", "gentle_slopes")
 B, F = (30000, 31000), (38000, 39000)
 MEMBERS = {"n": ("n0", "n1", "n2", "n3"), "h": ("h0", "h1x", "h2x", "h3")}
 HILLS = EXPERIMENTS / "student_finetune_hills"
-MEMBER_BARS = [EXPERIMENTS / "student_finetune_std" / "student_bar", HILLS / "student_bar", HILLS / "bar_eval5",
+MEMBER_BARS = [EXPERIMENTS / "student_finetune_std" / "student_bar", EXPERIMENTS / "student_finetune_std" / "student_bar_n01",
+               EXPERIMENTS / "student_finetune_std" / "student_bar_n23", HILLS / "student_bar", HILLS / "bar_eval5",
                HILLS / "bar_eval6", HILLS / "avx512" / "student_bar", HILLS / "avx512" / "bar_eval5",
                HILLS / "avx512" / "bar_eval6"]
 
@@ -33,7 +34,7 @@ def same_teacher_episodes(ours: list[Path]) -> bool:
         rows = _read(folders, "episodes.csv")
         rows = rows[rows.policy == "teacher"].drop_duplicates(["eval_seed", "level", "episode"])
         return rows.sort_values(["eval_seed", "level", "episode"]).reset_index(drop=True)
-    theirs, mine = teacher(MEMBER_BARS), teacher(ours)
+    theirs, mine = teacher([folder for folder in MEMBER_BARS if (folder / "episodes.csv").exists()]), teacher(ours)
     theirs = theirs[theirs.eval_seed.isin(mine.eval_seed.unique())].reset_index(drop=True)
     return len(mine) > 0 and mine.equals(theirs)
 
