@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.env.observations import ObservationLayout
-from pipeline.student.export import load_student_driver
+from pipeline.student.export import load_student_policy
 from pipeline.student.train import StudentDriver, StudentEnvPolicy
 
 
@@ -43,4 +43,4 @@ def load_student_ensemble_policy(model_dirs: Sequence[Path], layout: Observation
     their actions. One folder gives that student's own actions, bit for bit."""
     if not model_dirs:
         raise ValueError("a student ensemble needs at least one model folder")
-    return StudentEnsembleDriver([load_student_driver(Path(folder), layout) for folder in model_dirs]).policy()
+    return StudentEnsembleDriver([load_student_policy(Path(folder), layout).driver for folder in model_dirs]).policy()

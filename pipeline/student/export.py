@@ -109,17 +109,12 @@ def load_spec(model_dir: Path, layout: ObservationLayout) -> StudentSpec:
     return spec
 
 
-def load_student_driver(model_dir: Path, layout: ObservationLayout) -> StudentDriver:
-    """The exported student (its TorchScript file, carrying the spec `load_spec` reads) as a driver of full
+def load_student_policy(model_dir: Path, layout: ObservationLayout) -> StudentEnvPolicy:
+    """The exported student (its TorchScript file, carrying the spec `load_spec` reads) as a policy of full
     observations laid out as `layout`."""
     for name in STUDENT_FILES:
         _existing(model_dir, name)
     network = load_or_name(Path(model_dir) / SCRIPT_FILE, lambda path: torch.jit.load(str(path), map_location="cpu"),
                            StudentFileError, ADVICE)
     network.spec = load_spec(model_dir, layout)
-    return StudentDriver(network)
-
-
-def load_student_policy(model_dir: Path, layout: ObservationLayout) -> StudentEnvPolicy:
-    """The exported student as a policy of full observations laid out as `layout` (see `load_student_driver`)."""
-    return load_student_driver(model_dir, layout).policy()
+    return StudentDriver(network).policy()
