@@ -50,13 +50,13 @@ def main() -> None:
     terrains = load_terrains(ROOT / "data/terrain", "eval")
     env = Go2VecEnv(pinned_env_params(params.env, "hills_rough", 64), terrains, seed=0)
     print(f"{steps} control steps of 64 robots on hills_rough, 1 torch thread")
-    print("| members | steps/s | share in the policy | time per step vs one student |")
-    print("|---:|---:|---:|---:|")
+    print("| members | steps/s | share in the policy | policy ms per step (64 robots) | time per step vs one student |")
+    print("|---:|---:|---:|---:|---:|")
     base = None
     for size in (1, 2, 4, 1):  # one student again last, so drift of a shared machine shows
         rate, share = steps_per_second(load_student_ensemble_policy(MEMBERS[:size], layout), env, steps)
         base = base or rate
-        print(f"| {size} | {rate:.1f} | {share:.2f} | {base / rate:.2f} |")
+        print(f"| {size} | {rate:.1f} | {share:.2f} | {1000 * share / rate:.1f} | {base / rate:.2f} |")
 
 
 if __name__ == "__main__":
