@@ -24,7 +24,7 @@ def _parse_student(text: str) -> tuple[str, tuple[Path, ...]]:
 def student_bar(
     student: Annotated[list[str], typer.Option(
         help="A student to judge as NAME=FOLDER (its model folder); repeat for each seed. NAME=FOLDER+FOLDER+... "
-             "judges an ensemble: the mean action of those students.")],
+             "judges an ensemble: the mean action of those students (so a folder's path cannot contain '+').")],
     out: Annotated[Path, typer.Option(help="Folder for episodes.csv, levels.csv, summary.md, run.json.")] = Path(
         "reports/experiments/student_bar"),
     eval_seeds: Annotated[str | None, typer.Option(

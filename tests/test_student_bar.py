@@ -12,7 +12,7 @@ from pipeline.params import LEVEL_NAMES, validate_params
 from pipeline.runs.rollouts import run as run_rollouts
 from pipeline.runs.student import StudentOutputs
 from pipeline.runs.student import run as run_student
-from pipeline.runs.student_bar import judge
+from pipeline.runs.student_bar import _members, judge
 from pipeline.runs.terrain import TerrainOutputs
 from pipeline.runs.terrain import run as build_terrains
 from pipeline.teacher.train import TeacherOutputs, train_teacher
@@ -35,6 +35,11 @@ def test_the_bar_is_the_distance_ratio_and_the_fall_gap():
     assert rows["gentle_slopes"]["fall_rate_gap"] == pytest.approx(0.05)
     assert not rows["hills_rough"]["meets_bar"] and not rows["flat"]["meets_bar"]
     assert rows["hills_rough"]["student_falls"] == 3 and rows["hills_rough"]["teacher_falls"] == 1
+
+
+def test_a_student_is_one_folder_or_any_sequence_of_them():
+    assert _members("a") == _members(Path("a")) == (Path("a"),)
+    assert _members(["a", Path("b")]) == _members(("a", "b")) == (Path("a"), Path("b"))
 
 
 @pytest.fixture(scope="module")
@@ -96,7 +101,8 @@ def test_an_ensemble_is_judged_as_one_student(tiny_pipeline, tmp_path: Path):
     episodes = pd.read_csv(out / "episodes.csv")
     distances = {name: episodes[episodes.policy == name].distance.to_numpy() for name in ("one", "self")}
     assert (distances["one"] == distances["self"]).all()  # the mean of one student twice is that student
-    assert len(episodes[episodes.policy == "both"]) == 2 * len(LEVEL_NAMES)
+    both = episodes[episodes.policy == "both"].distance.to_numpy()
+    assert len(both) == 2 * len(LEVEL_NAMES) and not (both == distances["one"]).all()  # two students are another policy
 
 
 def test_bad_arguments_are_named(tiny_pipeline, tmp_path: Path):

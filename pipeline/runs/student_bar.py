@@ -16,6 +16,7 @@ Writes `<out>/episodes.csv` (one row per policy, evaluation seed, level and epis
 """
 
 import json
+from collections.abc import Sequence
 from pathlib import Path
 
 import pandas as pd
@@ -91,11 +92,14 @@ def format_summary(levels: pd.DataFrame, record: dict) -> str:
     ]) + "\n"
 
 
-def _members(folders: Path | tuple[Path, ...]) -> tuple[Path, ...]:
-    return tuple(Path(folder) for folder in folders) if isinstance(folders, tuple) else (Path(folders),)
+def _members(folders: Path | str | Sequence[Path | str]) -> tuple[Path, ...]:
+    """One model folder, or the folders of an ensemble (any sequence of them)."""
+    if isinstance(folders, (str, Path)):
+        return (Path(folders),)
+    return tuple(Path(folder) for folder in folders)
 
 
-def run(params: Params, teacher_dir: Path, students: dict[str, Path | tuple[Path, ...]], terrain_dir: Path, out: Path,
+def run(params: Params, teacher_dir: Path, students: dict[str, Path | Sequence[Path]], terrain_dir: Path, out: Path,
         eval_seeds: tuple[int, ...] | None = None, episodes: int | None = None) -> dict:
     """Judge every student in `students` (name -> model folder, or a tuple of folders for an ensemble of
     students) against the teacher; returns run.json."""

@@ -28,8 +28,7 @@ class StudentEnsembleDriver:
 
     def act(self, obs: np.ndarray, done: np.ndarray) -> np.ndarray:
         """Actions (N, 12): the mean over members of each member's action (each resets its own history)."""
-        actions = np.stack([member.act(obs, done) for member in self.members])
-        return actions.mean(axis=0, dtype=actions.dtype)
+        return np.stack([member.act(obs, done) for member in self.members]).mean(axis=0)
 
     __call__ = act
 
