@@ -1,10 +1,12 @@
 """What an ensemble costs at run time: control steps per second of the evaluation (64 robots on hills_rough, the
-environment stepping included) driven by one student, by two and by four, as ratios measured in one run.
+environment stepping included) driven by one student, by two and by four, as ratios measured in one run; and one
+member's forward pass for a single robot (batch 1), the cost per member on a robot.
 
     python reports/experiments/student_ensemble/cost.py [--steps 300]
 """
 
 import argparse
+import json
 import time
 from pathlib import Path
 
@@ -57,6 +59,21 @@ def main() -> None:
         rate, share = steps_per_second(load_student_ensemble_policy(MEMBERS[:size], layout), env, steps)
         base = base or rate
         print(f"| {size} | {rate:.1f} | {share:.2f} | {1000 * share / rate:.1f} | {base / rate:.2f} |")
+    print(f"\none member, one robot (batch 1): {one_robot_forward_ms(MEMBERS[0]):.2f} ms per forward pass")
+
+
+def one_robot_forward_ms(model_dir: Path, calls: int = 500) -> float:
+    """Milliseconds of one TorchScript forward pass of the student in `model_dir` on one robot's history."""
+    network = torch.jit.load(str(model_dir / "student_script.pt"), map_location="cpu")
+    stats = json.loads((model_dir / "normalization.json").read_text())
+    window = torch.randn(1, stats["history_steps"], len(stats["mean"]))
+    with torch.no_grad():
+        for _ in range(50):
+            network(window)
+        start = time.perf_counter()
+        for _ in range(calls):
+            network(window)
+    return 1000 * (time.perf_counter() - start) / calls
 
 
 if __name__ == "__main__":
