@@ -28,13 +28,17 @@ def _read(folders: list[Path], name: str) -> pd.DataFrame:
     return pd.concat([pd.read_csv(folder / name) for folder in folders], ignore_index=True)
 
 
+def member_episodes() -> pd.DataFrame:
+    """Every episode of the members' bars that kept theirs (some folders hold levels.csv only)."""
+    return _read([folder for folder in MEMBER_BARS if (folder / "episodes.csv").exists()], "episodes.csv")
+
+
 def same_teacher_episodes(ours: list[Path]) -> bool:
     """The ensembles' teacher episodes equal the ones the members were judged against."""
-    def teacher(folders):
-        rows = _read(folders, "episodes.csv")
+    def teacher(rows):
         rows = rows[rows.policy == "teacher"].drop_duplicates(["eval_seed", "level", "episode"])
         return rows.sort_values(["eval_seed", "level", "episode"]).reset_index(drop=True)
-    theirs, mine = teacher([folder for folder in MEMBER_BARS if (folder / "episodes.csv").exists()]), teacher(ours)
+    theirs, mine = teacher(member_episodes()), teacher(_read(ours, "episodes.csv"))
     theirs = theirs[theirs.eval_seed.isin(mine.eval_seed.unique())].reset_index(drop=True)
     return len(mine) > 0 and mine.equals(theirs)
 

@@ -26,7 +26,7 @@ def independent_counts(rates: list[float]) -> list[float]:
 
 
 def main() -> None:
-    members = _judge._read([f for f in _judge.MEMBER_BARS if (f / "episodes.csv").exists()], "episodes.csv")
+    members = _judge.member_episodes()
     ours = _judge._read(sorted(f for f in HERE.glob("bar_*_E4") if (f / "episodes.csv").exists()), "episodes.csv")
     rows = pd.concat([members, ours], ignore_index=True).drop_duplicates(["policy", *KEY])
     rows = rows[rows.level.isin(_judge.HARD) & rows.eval_seed.isin(_judge.B + _judge.F)]
