@@ -100,6 +100,34 @@ def main() -> None:
         print(f"  pooled hard-level falls over B + F of E{', E'.join(map(str, judged_all))}: {a} of {n} "
               f"({100 * a / n:.1f} %), teacher {t} of {n // len(judged_all)} per ensemble")
 
+    members_addendum(rows)
+
+
+def members_addendum(rows: dict[int, pd.DataFrame]) -> None:
+    """Descriptive, not a rule (RUN_LOG, 03:56): each judged ensemble's members one by one (`bar_members_*`), their
+    hard-level falls over B + F against the ensemble's, and how many clear B and F."""
+    folders = sorted(folder for folder in HERE.glob("bar_members_*") if (folder / "levels.csv").exists())
+    if not folders:
+        return
+    members = _read(folders, "levels.csv")
+    print("\nAddendum (descriptive): the members one by one")
+    for s in sorted(rows):
+        names = [f"m{4 * s + j}" for j in range(4)]
+        mine = members[members.student.isin(names)]
+        if s == 0 or len(mine) != 4 * len(B + F) * len(LEVELS):
+            continue
+        ensemble = rows[s][rows[s].eval_seed.isin(B + F)]
+        a, n = falls(ensemble, HARD)
+        each = {name: falls(mine[mine.student == name], HARD)[0] for name in names}
+        clear = {label: [name for name in names if clears(mine[mine.student == name], seeds)]
+                 for label, seeds in (("B", B), ("F", F))}
+        pooled = sum(each.values())
+        print(f"  E{s}: hard-level falls over B + F: ensemble {a} of {n} ({100 * a / n:.1f} %); members "
+              + ", ".join(f"{name} {count}" for name, count in each.items())
+              + f" of {n} each, pooled {pooled} of {4 * n} ({100 * pooled / (4 * n):.1f} %); members clearing B: "
+              f"{len(clear['B'])} of 4 ({', '.join(clear['B']) or 'none'}), F: {len(clear['F'])} of 4 "
+              f"({', '.join(clear['F']) or 'none'})")
+
 
 if __name__ == "__main__":
     main()
