@@ -96,9 +96,10 @@ def main() -> None:
         pooled = pd.concat([rows[s] for s in judged_all])
         pooled = pooled[pooled.eval_seed.isin(B + F)]
         a, n = falls(pooled, HARD)
-        t = int(pooled[pooled.level.isin(HARD)].teacher_falls.sum())
+        t = int(pooled[pooled.level.isin(HARD)].teacher_falls.sum()) // len(judged_all)  # the same episodes each
         print(f"  pooled hard-level falls over B + F of E{', E'.join(map(str, judged_all))}: {a} of {n} "
-              f"({100 * a / n:.1f} %), teacher {t} of {n // len(judged_all)} per ensemble")
+              f"({100 * a / n:.1f} %); the teacher's, the same episodes for every ensemble: {t} of "
+              f"{n // len(judged_all)}")
 
     members_addendum(rows)
 
