@@ -21,6 +21,9 @@ def student_sweep(
     rollouts: RolloutsFolder = Path("data/rollouts"),
     teacher: TeacherFolder = Path("data/teacher"),
     terrain: TerrainFolder = Path("data/terrain"),
+    platform: Annotated[Path | None, typer.Option(
+        help="A `quadrl platform` record (e.g. reports/platform.json): every seed must train on a machine of that "
+             "floating-point platform, or the sweep stops before training it.")] = None,
 ) -> None:
     """Train the student stage's student once per seed (each with `student.train_threads` cores); seeds
     already trained with the same configuration are kept."""
@@ -31,5 +34,6 @@ def student_sweep(
         except ValueError:
             raise typer.BadParameter(f"expected comma-separated integers, got {seeds!r}", param_hint="--seeds") from None
         inputs = {"rollouts": rollouts, "teacher": teacher, "terrain": terrain}
-        result = sweep.run(loaded, values, inputs, out, timing, address=address, log=typer.echo)
+        result = sweep.run(loaded, values, inputs, out, timing, address=address, log=typer.echo,
+                           platform=platform)
     typer.echo(f"student-sweep: {len(result['trained'])} seed(s) trained, {len(result['kept'])} kept")

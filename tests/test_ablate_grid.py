@@ -18,6 +18,7 @@ import psutil
 import pytest
 
 from pipeline.cluster import CLUSTER_MODE_VARIABLE, ClusterError, connect
+from pipeline.machine import NUMERIC_KEYS, describe
 from pipeline.params import ParamsError, validate_params
 from pipeline.runs.ablate_grid import GridOutputs, plan, run
 from pipeline.runs.terrain import TerrainOutputs
@@ -324,8 +325,19 @@ def test_a_student_seed_sweep_trains_each_seed_once(tiny_terrain: Path, tmp_path
         metrics = json.loads((out / f"seed{seed}" / "metrics.json").read_text())
         assert set(metrics["student_vs_teacher"]) == set(metrics["levels"]["teacher"])
         assert json.loads((out / f"seed{seed}" / "config.json").read_text())["params"]["student"]["seed"] == seed
-        assert {"host", "cpu", "ray_node_id"} <= set(json.loads((timing / f"seed{seed}.json").read_text()))
+        record = json.loads((timing / f"seed{seed}.json").read_text())
+        assert {"host", "cpu", "ray_node_id"} <= set(record)
+        assert record["platform"] == {key: describe()[key] for key in NUMERIC_KEYS}
     assert (out / "seed0" / "training.csv").read_bytes() != (out / "seed1" / "training.csv").read_bytes()
     assert student_sweep.run(TINY, [1, 0], inputs, out, timing) == {"trained": [], "kept": [1, 0]}
+    elsewhere, here = tmp_path / "elsewhere.json", tmp_path / "here.json"
+    elsewhere.write_text(json.dumps({**describe(), "torch_cpu_capability": "SOME_OTHER_KERNELS"}))
+    here.write_text(json.dumps(describe()))
+    with pytest.raises(student_sweep.PlatformMismatch,
+                       match=r"student seed 2: this machine is not the required platform \(torch_cpu_capability: "
+                             r"SOME_OTHER_KERNELS -> .*\); nothing was trained"):
+        student_sweep.run(TINY, [2], inputs, out, timing, platform=elsewhere)
+    assert not (out / "seed2").exists() and not (timing / "seed2.json").exists()
+    assert student_sweep.run(TINY, [0], inputs, out, timing, platform=here) == {"trained": [], "kept": [0]}
     with pytest.raises(ParamsError, match=r"--seeds: expected distinct non-negative integers, got \[0, 0\]"):
         student_sweep.run(TINY, [0, 0], inputs, out, timing)

@@ -49,3 +49,31 @@ def test_the_platform_command_prints_and_writes_the_record(tmp_path: Path):
     result = CliRunner().invoke(app, ["platform", "--out", str(out)])
     assert result.exit_code == 0, result.output
     assert json.loads(out.read_text()) == json.loads(result.output) == describe()
+
+
+def test_a_sweep_task_checks_its_platform_before_training():
+    from pipeline.runs.student_sweep import PlatformMismatch, task_platform
+
+    here = task_platform(None, 3)
+    assert here == {key: describe()[key] for key in NUMERIC_KEYS}
+    assert task_platform({**here, "cpu": "another model name"}, 3) == here  # the model name is only reported
+    with pytest.raises(PlatformMismatch, match=r"student seed 3: this machine is not the required platform "
+                                               r"\(isa: \['sse4_2'\] -> .*\); nothing was trained"):
+        task_platform({**here, "isa": ["sse4_2"]}, 3)
+    with pytest.raises(PlatformMismatch, match="student seed 3: the required platform record names none of machine"):
+        task_platform({"cpu": "AMD EPYC"}, 3)
+
+
+def test_the_sweep_command_names_a_missing_platform_record(tmp_path: Path):
+    import yaml
+
+    from tests.conftest import TINY_PARAMS
+
+    params = tmp_path / "params.yaml"
+    params.write_text(yaml.safe_dump(TINY_PARAMS))
+    missing = tmp_path / "platform.json"
+    result = CliRunner().invoke(app, ["student-sweep", "--seeds", "0", "--params", str(params),
+                                      "--out", str(tmp_path / "sweep"), "--platform", str(missing)])
+    assert result.exit_code == 1
+    assert f"error: {missing}: no such platform record" in result.output
+    assert not (tmp_path / "sweep").exists()

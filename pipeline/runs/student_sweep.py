@@ -4,9 +4,14 @@ several `student.seed` values as Ray tasks, each into its own folder.
 Every task gets the teacher, its rollouts and the terrains from the driver (no shared file system needed),
 trains the student with `student.seed` replaced, reserves `student.train_threads` CPU cores, and sends its
 outputs back: `<out>/seed<k>/` holds the model files, `training.csv`, `finetune.csv`, `metrics.json` (the
-student-vs-teacher comparison per level) and `config.json`; the timing file with the host, CPU and Ray node
-goes to `<timing>/seed<k>.json`. A seed whose folder holds the same config record (params, input file
-hashes, code fingerprint) is kept, not retrained.
+student-vs-teacher comparison per level) and `config.json`; the timing file with the host, CPU, Ray node and
+the task's floating-point platform (`pipeline.machine`) goes to `<timing>/seed<k>.json`. A seed whose folder
+holds the same config record (params, input file hashes, code fingerprint) is kept, not retrained.
+
+The same seed trained on another CPU kind is another student (the last bits of the imitation differ, and the
+fine-tuning turns them into another policy), and the config record does not hold the platform. So a sweep whose
+seeds must be one recipe's can name a `platform` record (written by `quadrl platform`): each task compares its
+machine's numeric platform with it before training and refuses, naming what differs.
 """
 
 import hashlib
@@ -16,7 +21,9 @@ from collections.abc import Callable
 from pathlib import Path
 
 from pipeline.cluster import connect, node_description, pack_folder, publish_folder, put, run_tasks, unpack_folder
+from pipeline.errors import PipelineError
 from pipeline.files import atomic_write_text, ensure_writable
+from pipeline.machine import NUMERIC_KEYS, describe, numeric_differences, read_description
 from pipeline.params import Params, ParamsError, validate_params
 from pipeline.robot import ASSET_PATH
 from pipeline.runs.student import StudentOutputs
@@ -25,6 +32,10 @@ from pipeline.sources import source_fingerprint
 
 CONFIG_FILE = "config.json"
 INPUTS = ("rollouts", "teacher", "terrain")
+
+
+class PlatformMismatch(PipelineError):
+    """A sweep task on a machine whose floating-point platform is not the one the sweep requires."""
 
 
 def seed_params(params: Params, seed: int) -> Params:
@@ -48,11 +59,13 @@ def seed_config(params: Params, seed: int, inputs: dict[str, dict[str, bytes]], 
 
 
 def run(params: Params, seeds: list[int], inputs: dict[str, Path], out: Path, timing: Path,
-        address: str | None = None, log: Callable[[str], None] = print) -> dict:
+        address: str | None = None, log: Callable[[str], None] = print,
+        platform: Path | None = None) -> dict:
     """Train the student for every seed in `seeds` (keeping finished ones); `inputs` maps rollouts, teacher
-    and terrain to their folders."""
+    and terrain to their folders; with a `platform` record, a task on another platform fails before training."""
     if not seeds or len(set(seeds)) != len(seeds) or min(seeds) < 0:
         raise ParamsError(f"--seeds: expected distinct non-negative integers, got {seeds}")
+    required_platform = read_description(platform) if platform is not None else None
     packed = {name: pack_folder(Path(inputs[name])) for name in INPUTS}
     code = source_fingerprint("pipeline.runs.student", [ASSET_PATH])
     ensure_writable(folders=(out, timing))
@@ -67,14 +80,17 @@ def run(params: Params, seeds: list[int], inputs: dict[str, Path], out: Path, ti
             log(f"student-sweep: training seeds {todo} on {cluster.describe()}, {cpus} CPU(s) each")
             shipped = put(packed)
             raw = params.model_dump(mode="json")
-            for index, result in run_tasks(train_seed, [(raw, seed, shipped) for seed in todo], cpus):
+            tasks = [(raw, seed, shipped, required_platform) for seed in todo]
+            for index, result in run_tasks(train_seed, tasks, cpus):
                 seed = todo[index]
                 record = (json.dumps(configs[seed], indent=2, sort_keys=True) + "\n").encode()
                 publish_folder(Path(out) / f"seed{seed}", {**result["files"], CONFIG_FILE: record})
                 atomic_write_text(Path(timing) / f"seed{seed}.json",
-                                  json.dumps({**result["timing"], **result["node"], "cpus": cpus}, indent=2) + "\n")
+                                  json.dumps({**result["timing"], **result["node"], "cpus": cpus,
+                                              "platform": result["platform"]}, indent=2) + "\n")
                 log(f"student-sweep seed {seed}: {result['timing']['wall_time_s'] / 60:.1f} min on "
-                    f"{result['node']['host']} (node {result['node']['ray_node_id'][:8]})")
+                    f"{result['node']['host']} (node {result['node']['ray_node_id'][:8]}, torch "
+                    f"{result['platform']['torch_cpu_capability']})")
     return {"trained": todo, "kept": kept}
 
 
@@ -86,9 +102,27 @@ def _read_config(folder: Path) -> dict | None:
     return record if isinstance(record, dict) and (folder / "metrics.json").is_file() else None
 
 
-def train_seed(raw_params: dict, seed: int, inputs: dict[str, dict[str, bytes]]) -> dict:
-    """One Ray task: the student stage's work for one seed in a scratch folder; returns its files, timing and
-    node."""
+def task_platform(required: dict | None, seed: int) -> dict:
+    """This machine's numeric platform; raises PlatformMismatch when it differs from `required` (or when the two
+    share no known part, so that they cannot be compared)."""
+    here = describe()
+    platform = {key: here[key] for key in NUMERIC_KEYS}
+    if required is not None:
+        differences = numeric_differences(required, platform)
+        if differences is None:
+            raise PlatformMismatch(f"student seed {seed}: the required platform record names none of "
+                                   f"{', '.join(NUMERIC_KEYS)}, so it cannot be compared with this machine's")
+        if differences:
+            raise PlatformMismatch(f"student seed {seed}: this machine is not the required platform "
+                                   f"({'; '.join(differences)}); nothing was trained")
+    return platform
+
+
+def train_seed(raw_params: dict, seed: int, inputs: dict[str, dict[str, bytes]],
+               required_platform: dict | None = None) -> dict:
+    """One Ray task: the student stage's work for one seed in a scratch folder (after checking the platform);
+    returns its files, timing, node and platform."""
+    platform = task_platform(required_platform, seed)
     params = seed_params(validate_params(raw_params, "the sweep's params"), seed)
     with tempfile.TemporaryDirectory(prefix="quadrl-student-") as scratch:
         root = Path(scratch)
@@ -98,4 +132,4 @@ def train_seed(raw_params: dict, seed: int, inputs: dict[str, dict[str, bytes]])
                                  result / "finetune.csv", root / "timing.json")
         run_student(params, folders["rollouts"], folders["teacher"], folders["terrain"], outputs)
         return {"files": pack_folder(result), "timing": json.loads(outputs.timing.read_text()),
-                "node": node_description()}
+                "node": node_description(), "platform": platform}
