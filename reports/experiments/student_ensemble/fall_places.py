@@ -39,17 +39,21 @@ def busiest_window(distances: np.ndarray) -> tuple[float, int]:
 
 
 def profile(field: str, level: str, start: float) -> str:
-    """The centre line's (|y| <= 1 m) mean height and slope over the window and the two metres before it."""
+    """The centre line's (|y| <= 1 m) mean height and slope along x, and the cross slope (dh/dy, |y| <= 0.3 m,
+    positive where the left side is higher), over the window and the two metres before it."""
     meta = json.loads((ROOT / field / "terrain.json").read_text())
     heights = np.load(ROOT / field / meta["files"]["eval"][level]["file"])
     rows, columns = heights.shape
     resolution, x0 = meta["resolution"], meta["spawn"]["x"] + meta["length"] / 2  # spawn, m from the field's edge
     centre = heights[rows // 2 - int(1 / resolution): rows // 2 + int(1 / resolution) + 1].mean(axis=0)
     slope = np.degrees(np.arctan(np.gradient(centre, resolution)))
+    near = slice(rows // 2 - int(0.3 / resolution), rows // 2 + int(0.3 / resolution) + 1)  # |y| <= 0.3 m
+    cross = np.degrees(np.arctan(np.gradient(heights, resolution, axis=0)[near].mean(axis=0)))  # + = left side up
 
     def stretch(a: float, b: float) -> str:
         lo, hi = int(round((x0 + a) / resolution)), int(round((x0 + b) / resolution))
-        return f"height {centre[lo:hi].mean():+.2f} m, slope {slope[lo:hi].min():+.1f} to {slope[lo:hi].max():+.1f} deg"
+        return (f"height {centre[lo:hi].mean():+.2f} m, slope {slope[lo:hi].min():+.1f} to {slope[lo:hi].max():+.1f} "
+                f"deg, cross slope {cross[lo:hi].min():+.1f} to {cross[lo:hi].max():+.1f} deg")
 
     return f"before ({stretch(start - 2, start)}); at ({stretch(start, start + WINDOW)})"
 
