@@ -79,3 +79,19 @@ def numeric_differences(reference: dict[str, object], current: dict[str, object]
     if not known:
         return None
     return [f"{key}: {reference[key]} -> {current[key]}" for key in known if reference[key] != current[key]]
+
+
+def numeric_part(description: dict[str, object]) -> dict[str, object]:
+    """The parts of a description that change floating-point results (NUMERIC_KEYS; None where unknown)."""
+    return {key: description.get(key) for key in NUMERIC_KEYS}
+
+
+def platform_mismatch(required: dict[str, object], current: dict[str, object]) -> str | None:
+    """Why `current` is not the `required` platform (a difference, or nothing to compare them by); None when it is."""
+    differences = numeric_differences(required, current)
+    if differences is None:
+        return (f"the required platform record names none of {', '.join(NUMERIC_KEYS)}, so it cannot be compared "
+                "with this machine's")
+    if differences:
+        return f"this machine is not the required platform ({'; '.join(differences)})"
+    return None

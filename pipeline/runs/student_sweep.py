@@ -23,7 +23,7 @@ from pathlib import Path
 from pipeline.cluster import connect, node_description, pack_folder, publish_folder, put, run_tasks, unpack_folder
 from pipeline.errors import PipelineError
 from pipeline.files import atomic_write_text, ensure_writable
-from pipeline.machine import NUMERIC_KEYS, describe, numeric_differences, read_description
+from pipeline.machine import describe, numeric_part, platform_mismatch, read_description
 from pipeline.params import Params, ParamsError, validate_params
 from pipeline.robot import ASSET_PATH
 from pipeline.runs.student import StudentOutputs
@@ -103,18 +103,11 @@ def _read_config(folder: Path) -> dict | None:
 
 
 def task_platform(required: dict | None, seed: int) -> dict:
-    """This machine's numeric platform; raises PlatformMismatch when it differs from `required` (or when the two
-    share no known part, so that they cannot be compared)."""
-    here = describe()
-    platform = {key: here[key] for key in NUMERIC_KEYS}
-    if required is not None:
-        differences = numeric_differences(required, platform)
-        if differences is None:
-            raise PlatformMismatch(f"student seed {seed}: the required platform record names none of "
-                                   f"{', '.join(NUMERIC_KEYS)}, so it cannot be compared with this machine's")
-        if differences:
-            raise PlatformMismatch(f"student seed {seed}: this machine is not the required platform "
-                                   f"({'; '.join(differences)}); nothing was trained")
+    """This machine's numeric platform; raises PlatformMismatch when it is not `required` (or when the two share
+    no known part, so that they cannot be compared)."""
+    platform = numeric_part(describe())
+    if required is not None and (problem := platform_mismatch(required, platform)):
+        raise PlatformMismatch(f"student seed {seed}: {problem}; nothing was trained")
     return platform
 
 

@@ -9,11 +9,13 @@ share.
     python reports/experiments/student_ensemble/fall_places.py   # needs data/terrain, data/terrain_eval5, _eval6
 """
 
-import json
+from functools import cache
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+
+from pipeline.terrain.store import TerrainSet, load_terrains
 
 HERE = Path(__file__).parent
 ROOT = HERE.parents[2]
@@ -38,13 +40,20 @@ def busiest_window(distances: np.ndarray) -> tuple[float, int]:
     return float(starts[best]), counts[best]
 
 
+@cache
+def evaluation_terrains(field: str) -> TerrainSet:
+    """The evaluation split of a terrain folder, read (and hash-checked) once."""
+    return load_terrains(ROOT / field, "eval")
+
+
 def profile(field: str, level: str, start: float) -> str:
     """The centre line's (|y| <= 1 m) mean height and slope along x, and the cross slope (dh/dy, |y| <= 0.3 m,
     positive where the left side is higher), over the window and the two metres before it."""
-    meta = json.loads((ROOT / field / "terrain.json").read_text())
-    heights = np.load(ROOT / field / meta["files"]["eval"][level]["file"])
-    rows, columns = heights.shape
-    resolution, x0 = meta["resolution"], meta["spawn"]["x"] + meta["length"] / 2  # spawn, m from the field's edge
+    terrains = evaluation_terrains(field)
+    grid = terrains.levels[level]
+    heights, resolution = grid.heights, grid.resolution
+    rows = heights.shape[0]
+    x0 = terrains.spawn_x + grid.length / 2  # the spawn point, m from the field's edge
     centre = heights[rows // 2 - int(1 / resolution): rows // 2 + int(1 / resolution) + 1].mean(axis=0)
     slope = np.degrees(np.arctan(np.gradient(centre, resolution)))
     near = slice(rows // 2 - int(0.3 / resolution), rows // 2 + int(0.3 / resolution) + 1)  # |y| <= 0.3 m

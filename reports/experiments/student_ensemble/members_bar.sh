@@ -3,6 +3,7 @@
 # Writes bar_members_<SET>_E<S>/ here. A descriptive addendum to PREREGISTERED_FIVE.md, not one of its rules.
 set -euo pipefail
 cd "$(dirname "$0")/../../.." && source .venv/bin/activate  # from the repository root
+source reports/experiments/student_ensemble/avx512_only.sh
 source reports/experiments/student_ensemble/sets.sh "$1" "$2"
 args=()
 for j in 0 1 2 3; do args+=(--student "m$((4 * $1 + j))=${member_folders[$j]}"); done

@@ -5,18 +5,12 @@ set -euo pipefail
 cd "$(dirname "$0")/../../../.." && source .venv/bin/activate  # from the repository root
 E=reports/experiments/student_ensemble
 set_name=${1:-B}
-case $set_name in
-  B) terrain=data/terrain; seeds=30000,31000 ;;
-  eval5) terrain=data/terrain_eval5; seeds=38000 ;;
-  eval6) terrain=data/terrain_eval6; seeds=39000 ;;
-  *) echo "probe.sh: SET must be B, eval5 or eval6, not '$set_name'" >&2; exit 2 ;;
-esac
 join() { local IFS=+; echo "$*"; }
 e0=(); for s in 0 1 2 3; do e0+=(reports/experiments/student_finetune_std/student_seed$s/model); done
 args=(--student "E0=$(join "${e0[@]}")")
 for s in 1 2 3; do
-  members=(); for j in 0 1 2 3; do members+=($E/members/seed$((4 * s + j))/model); done
-  args+=(--student "E$s=$(join "${members[@]}")")
+  source $E/sets.sh $s $set_name  # $terrain, $seeds and E<s>'s $member_folders
+  args+=(--student "E$s=$(join "${member_folders[@]}")")
 done
 args+=(--student "E4x=$(join $E/members/seed16/model $E/members/seed17/model $E/members_avx2/seed18/model \
   $E/members_avx2/seed19/model)")
