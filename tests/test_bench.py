@@ -11,6 +11,9 @@ from pipeline.runs.bench import DESCRIPTIONS, PHASES, RATIOS, BenchSettings, run
 def test_bench_json_holds_every_key(tiny_params_file: Path, tmp_path: Path):
     path = tmp_path / "bench.json"
     tiny_params = load_params(tiny_params_file)
+    # The teacher's PPO as params.yaml sets it: with the mirror loss, which needs the normalized environment
+    ppo = tiny_params.teacher.ppo.model_copy(update={"mirror_weight": 1.0})
+    tiny_params = tiny_params.model_copy(update={"teacher": tiny_params.teacher.model_copy(update={"ppo": ppo})})
     table = run(tiny_params, BenchSettings(num_envs=2, num_threads=1, seconds=0.05), path, log=lambda line: None)
     payload = json.loads(path.read_text())
     assert set(DESCRIPTIONS) | {"ppo_batched_vs_ceiling", "ratios", "iteration_profile_s", "update_bound",

@@ -22,8 +22,7 @@ from pipeline.env.vec_env import Go2VecEnv
 from pipeline.files import atomic_write_text
 from pipeline.params import LEVEL_NAMES, Params
 from pipeline.seeds import seed_for
-from pipeline.teacher.algorithm import make_ppo
-from pipeline.runs.update_bound import format_bound, update_bound
+from pipeline.runs.update_bound import format_bound, teacher_ppo, update_bound
 from pipeline.terrain.store import TerrainSet, generate_terrain_set
 
 DESCRIPTIONS = {
@@ -130,7 +129,7 @@ def ppo_rate(env: VecEnv, params: Params, seconds: float, update_threads: int | 
     """Environment steps per second of PPO (collection + update), over whole iterations after the first
     (with `update_threads`, the update on that many torch threads)."""
     clock = _IterationClock(seconds)
-    model = make_ppo(env, params.teacher, seed_for(params, "teacher.training"))
+    model = teacher_ppo(env, params)
     if update_threads is not None:
         with_update_threads(model, update_threads)
     model.learn(total_timesteps=10**12, callback=clock)
@@ -161,7 +160,7 @@ def iteration_profile(params: Params, terrains: TerrainSet, iterations: int = 3)
     """Mean seconds per teacher PPO iteration in each phase of PHASES, over `iterations` iterations after a
     warm-up one (the same model and env settings as `ppo_batched`)."""
     env = Go2VecEnv(params.env, terrains)
-    model = make_ppo(env, params.teacher, seed_for(params, "teacher.training"))
+    model = teacher_ppo(env, params)
     per_iteration = model.n_steps * env.num_envs
     model.learn(total_timesteps=per_iteration)  # warm-up: buffers allocated, first forward passes compiled
     timers: dict[str, float] = defaultdict(float)
@@ -187,8 +186,7 @@ def update_threads_check(params: Params, terrains: TerrainSet, threads: int, ite
 
     def final_parameters(update_threads: int) -> np.ndarray:
         env = Go2VecEnv(params.env, terrains, seed=seed_for(params, "teacher.training"))
-        model = with_update_threads(make_ppo(env, params.teacher, seed_for(params, "teacher.training")),
-                                    update_threads)
+        model = with_update_threads(teacher_ppo(env, params), update_threads)
         model.learn(total_timesteps=iterations * model.n_steps * env.num_envs)
         return torch.cat([p.detach().flatten() for p in model.policy.parameters()]).numpy()
 
@@ -305,6 +303,7 @@ def measure(params: Params, terrains: TerrainSet, settings: BenchSettings, log=p
     record("batched", vec_env_rate(Go2VecEnv(params.env, terrains), settings.seconds))
     record("dummy", vec_env_rate(DummyVecEnv(factories), settings.seconds))
     subproc = SubprocVecEnv(factories, start_method="fork")
+    subproc.layout = Go2VecEnv(params.env.model_copy(update={"num_envs": 1}), terrains).layout  # the mirror loss reads it
     try:
         record("subproc", vec_env_rate(subproc, settings.seconds))
         record("ppo_subproc", ppo_rate(subproc, params, settings.seconds))

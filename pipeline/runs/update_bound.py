@@ -16,12 +16,14 @@ import time
 
 import numpy as np
 import torch
+from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from pipeline.env.vec_env import Go2VecEnv
 from pipeline.params import Params
 from pipeline.runs.ppo_steps import fresh_policy, gradient_step, step_settings
 from pipeline.seeds import seed_for
 from pipeline.teacher.algorithm import make_ppo
+from pipeline.teacher.train import OBSERVATION_CLIP
 from pipeline.terrain.store import TerrainSet
 
 
@@ -52,13 +54,20 @@ def bare_update_seconds(model, threads: int, repeats: int = 3) -> float:
         torch.set_num_threads(previous)
 
 
+def teacher_ppo(env: VecEnv, params: Params):
+    """The teacher's PPO on `env`, normalized as training normalizes it (the mirror loss needs the normalizer)."""
+    normalized = VecNormalize(env, norm_obs=True, norm_reward=True, clip_obs=OBSERVATION_CLIP,
+                              gamma=params.teacher.ppo.gamma)
+    return make_ppo(normalized, params.teacher, seed_for(params, "teacher.training"))
+
+
 def update_bound(params: Params, terrains: TerrainSet, ceiling: float, sb3_update_s: float,
                  thread_counts: tuple[int, ...]) -> dict:
     """The bound on `ppo_batched` / ceiling from the update's bare arithmetic: for each thread count, the
     seconds of one iteration's gradient steps and the FLOP rate they reach; then the bound with the fastest,
     and the share of SB3's measured update (`sb3_update_s`, from the iteration profile) that is bookkeeping."""
     env = Go2VecEnv(params.env, terrains)
-    model = make_ppo(env, params.teacher, seed_for(params, "teacher.training"))
+    model = teacher_ppo(env, params)
     steps_per_iteration = model.n_steps * env.num_envs
     model.learn(total_timesteps=steps_per_iteration)  # fills the rollout buffer the timed steps train on
     macs = forward_macs_per_sample(model.policy)
