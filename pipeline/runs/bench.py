@@ -18,6 +18,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
 
 from pipeline.env.core import LocomotionCore
 from pipeline.env.gym_env import Go2TerrainEnv
+from pipeline.env.observations import ObservationLayout
 from pipeline.env.vec_env import Go2VecEnv
 from pipeline.files import atomic_write_text
 from pipeline.params import LEVEL_NAMES, Params
@@ -303,7 +304,7 @@ def measure(params: Params, terrains: TerrainSet, settings: BenchSettings, log=p
     record("batched", vec_env_rate(Go2VecEnv(params.env, terrains), settings.seconds))
     record("dummy", vec_env_rate(DummyVecEnv(factories), settings.seconds))
     subproc = SubprocVecEnv(factories, start_method="fork")
-    subproc.layout = Go2VecEnv(params.env.model_copy(update={"num_envs": 1}), terrains).layout  # the mirror loss reads it
+    subproc.layout = ObservationLayout(params.env.observation)  # the mirror loss reads it from the env
     try:
         record("subproc", vec_env_rate(subproc, settings.seconds))
         record("ppo_subproc", ppo_rate(subproc, params, settings.seconds))
