@@ -4,7 +4,8 @@ oneDNN instruction-set cap. Prints a table: seconds per epoch, and a hash of the
 
 Run from the repository root with the patch applied (the network must have `TimeMajorConv1d`):
     .venv/bin/python reports/experiments/student_gemm_conv/measure.py [--rounds 3] [--cap AVX]
-Every run is its own process (oneDNN reads its cap once per process), so the table needs rollouts in data/rollouts.
+Every run is its own process (oneDNN reads its cap once per process). It reads data/rollouts, data/teacher and
+data/terrain as `dvc repro` builds them.
 """
 
 import argparse
@@ -19,39 +20,31 @@ from pathlib import Path
 
 
 def one_epoch(implementation: str, threads: int) -> dict:
-    """Train the stage's default student for one behaviour-cloning epoch; its time, loss and weight hash."""
+    """The stage's imitation (`pipeline.runs.student.imitate`) cut to one behaviour-cloning epoch and no DAgger
+    round; its time, loss and weight hash."""
     import torch
     from torch import nn
 
-    from pipeline.env.observations import ObservationLayout
     from pipeline.params import load_params
-    from pipeline.seeds import seed_for
-    from pipeline.student.dataset import load_rollouts
-    from pipeline.student.network import TimeMajorConv1d
-    from pipeline.student.spec import StudentSpec
-    from pipeline.student.train import Dataset, StudentTrainer, build_network
+    from pipeline.runs import student as student_run
+    from pipeline.student import network as student_network
 
-    params = load_params("params.yaml")
-    settings = params.student.model_copy(update={"train_threads": threads})
-    layout = ObservationLayout(params.env.observation)
-    rollouts, _ = load_rollouts(Path("data/rollouts"), expected_layout=layout.as_dict())
-    spec = StudentSpec.build(settings, layout)
-    network = build_network(spec, settings, rollouts, seed_for(params, "student.training"))
     if implementation == "onednn":  # the same weights through nn.Conv1d's kernel (main's code), time-major views
-        class OneDnnConv1d(TimeMajorConv1d):
+        class OneDnnConv1d(student_network.TimeMajorConv1d):
             def forward(self, input: torch.Tensor) -> torch.Tensor:
                 return nn.functional.conv1d(input.transpose(1, 2), self.weight, self.bias, self.stride).transpose(1, 2)
 
-        for layer in network.encoder.convolutions:
-            if isinstance(layer, TimeMajorConv1d):
-                layer.__class__ = OneDnnConv1d
-    privileged = rollouts.privileged.reshape(-1, rollouts.privileged.shape[-1])
-    trainer = StudentTrainer(network, settings, (privileged.mean(0), privileged.std(0) + 1e-3),
-                             seed_for(params, "student.training"))
-    dataset = Dataset(spec)
-    dataset.add(rollouts)
+        student_network.TimeMajorConv1d = OneDnnConv1d  # what TemporalConvEncoder builds its layers from
+    params = load_params("params.yaml")
+    settings = params.student.model_copy(update={"train_threads": threads, "bc_epochs": 1, "dagger_rounds": 0})
+    params = params.model_copy(update={"student": settings})
+    scratch = Path("/tmp/measure_gemm_conv")
+    outputs = student_run.StudentOutputs(scratch / "model", scratch / "training.csv", scratch / "metrics.json",
+                                         scratch / "finetune.csv", scratch / "timing.json")
+    inputs = student_run.load_inputs(params, Path("data/rollouts"), Path("data/teacher"), Path("data/terrain"),
+                                     outputs)
     start = time.perf_counter()
-    trainer.fit(dataset, 1, "bc")
+    network, trainer, _ = student_run.imitate(params, inputs)
     seconds = time.perf_counter() - start
     weights = b"".join(p.detach().numpy().tobytes() for p in network.parameters())
     return {"seconds": seconds, "train_action_mse": repr(trainer.rows[-1]["train_action_mse"]),
